@@ -1,0 +1,86 @@
+//! Muscle-force sharing, paper Eq. 6-8: static optimisation at each step,
+//!
+//! `min sum_i (f_i / Fmax_i)^2  s.t.  R(q) f + tau_res = T,  0 <= f_i <= Fmax_i`,
+//!
+//! with OpenSim's reserve actuators: one ideal torque actuator per coordinate, always in
+//! the problem, costing `(tau_res_j / optimal_torque)^2`. With a small optimal torque they
+//! carry nothing measurable while the muscles can balance T, and exactly the shortfall
+//! when they cannot, so the problem is feasible for every T and never returns NaN.
+//!
+//! Solved in activations `a = f / Fmax` and scaled reserves `rho = tau_res / optimal`, so
+//! the Hessian is the identity: `min 1/2 |[a; rho]|^2` (the same minimiser).
+
+use super::qp::{DenseQp, QpFailure};
+use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
+use crate::model::N_JOINTS;
+
+const N_VARS: usize = N_MUSCLES + N_JOINTS;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceSharingConfig {
+    pub fmax_n: [f64; N_MUSCLES],
+    pub reserve_optimal_torque_nm: f64,
+}
+
+/// The shared forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceShare {
+    pub forces_n: [f64; N_MUSCLES],
+    pub reserve_nm: [f64; N_JOINTS],
+    /// Multipliers of `R f + tau_res = T` in the scaled problem (KKT checks).
+    pub equality_multipliers: [f64; N_JOINTS],
+    /// Multipliers of `-a <= 0` and `a <= 1`.
+    pub lower_multipliers: [f64; N_MUSCLES],
+    pub upper_multipliers: [f64; N_MUSCLES],
+}
+
+pub struct ForceSharing {
+    config: ForceSharingConfig,
+    qp: DenseQp,
+}
+
+impl ForceSharing {
+    pub fn new(config: ForceSharingConfig) -> Self {
+        let mut qp = DenseQp::new(N_VARS, N_JOINTS, 2 * N_MUSCLES);
+        // P = I, c = 0 (DenseQp starts there); bounds 0 <= a <= 1.
+        for row in 0..N_JOINTS + 2 * N_MUSCLES {
+            for col in 0..N_VARS {
+                qp.set_a(row, col, 0.0);
+            }
+        }
+        for i in 0..N_MUSCLES {
+            qp.set_a(N_JOINTS + i, i, -1.0);
+            qp.set_b(N_JOINTS + i, 0.0);
+            qp.set_a(N_JOINTS + N_MUSCLES + i, i, 1.0);
+            qp.set_b(N_JOINTS + N_MUSCLES + i, 1.0);
+        }
+        for j in 0..N_JOINTS {
+            qp.set_a(j, N_MUSCLES + j, config.reserve_optimal_torque_nm);
+        }
+        Self { config, qp }
+    }
+
+    pub fn config(&self) -> &ForceSharingConfig {
+        &self.config
+    }
+
+    /// Share the joint torques `tau` (N m) among the muscles at the pose of `geometry`.
+    pub fn solve(&mut self, geometry: &MuscleGeometry, tau: &[f64; N_JOINTS]) -> Result<ForceShare, QpFailure> {
+        for j in 0..N_JOINTS {
+            for i in 0..N_MUSCLES {
+                self.qp.set_a(j, i, geometry.moment_arms[j][i] * self.config.fmax_n[i]);
+            }
+            self.qp.set_b(j, tau[j]);
+        }
+        let (x, z) = self.qp.solve()?;
+        let forces_n = std::array::from_fn(|i| x[i].clamp(0.0, 1.0) * self.config.fmax_n[i]);
+        let reserve_nm = std::array::from_fn(|j| x[N_MUSCLES + j] * self.config.reserve_optimal_torque_nm);
+        Ok(ForceShare {
+            forces_n,
+            reserve_nm,
+            equality_multipliers: std::array::from_fn(|j| z[j]),
+            lower_multipliers: std::array::from_fn(|i| z[N_JOINTS + i]),
+            upper_multipliers: std::array::from_fn(|i| z[N_JOINTS + N_MUSCLES + i]),
+        })
+    }
+}

@@ -1,0 +1,36 @@
+//! The stretch reflex, paper Fig. 5 and Table 3: a PD law per muscle on the deviation of
+//! its length from the desired one,
+//!
+//! `dF_i = Kp (l_i - l_i_des) + Kd (ldot_i - ldot_i_des)`,
+//!
+//! added to the reference force from force sharing and clamped to `[0, Fmax_i]`. The same
+//! gains for every muscle; the desired lengths are those of the MPC's desired pose.
+
+use crate::model::muscle_geometry::N_MUSCLES;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReflexGains {
+    /// N per m of length error.
+    pub kp_n_per_m: f64,
+    /// N s per m of lengthening-velocity error.
+    pub kd_n_s_per_m: f64,
+}
+
+/// Final muscle forces: reference + reflex, clamped to `[0, Fmax]`.
+#[allow(clippy::too_many_arguments)]
+pub fn apply_reflex(
+    gains: &ReflexGains,
+    fmax_n: &[f64; N_MUSCLES],
+    reference_n: &[f64; N_MUSCLES],
+    length_m: &[f64; N_MUSCLES],
+    length_des_m: &[f64; N_MUSCLES],
+    velocity_m_s: &[f64; N_MUSCLES],
+    velocity_des_m_s: &[f64; N_MUSCLES],
+    out_n: &mut [f64; N_MUSCLES],
+) {
+    for i in 0..N_MUSCLES {
+        let df = gains.kp_n_per_m * (length_m[i] - length_des_m[i])
+            + gains.kd_n_s_per_m * (velocity_m_s[i] - velocity_des_m_s[i]);
+        out_n[i] = (reference_n[i] + df).clamp(0.0, fmax_n[i]);
+    }
+}

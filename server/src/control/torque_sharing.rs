@@ -1,0 +1,155 @@
+//! Joint-torque distribution, paper Eq. 3-5.
+//!
+//! `T = argmin w1 (e / e_unit)^2 + w2 J / J_unit^2`, with J either the wrist reaction
+//! squared (Eq. 4) or the joint torques squared (Eq. 5), subject to the arm's strength
+//! `|T_j| <= T_max_j`.
+//!
+//! The tracking error `e` is that of a forward-dynamics prediction on the driver's
+//! internal model (arm + wheel, the wheel resisting as Eq. 2): the wheel angle after the
+//! horizon `h` at the acceleration the torques give now, against the MPC's command
+//! extrapolated at its own rate,
+//!
+//! `e = theta + h thetadot + h^2/2 thetadd(T) - (theta_des + h thetadot_des)`.
+//!
+//! Both `thetadd(T)` and the wrist reaction `F(T)` are affine in T
+//! ([`crate::model::closed_chain`]), so the problem is a 3-variable QP.
+
+use serde::{Deserialize, Serialize};
+
+use super::qp::{DenseQp, QpFailure};
+use crate::math::{Mat3, Vec3};
+use crate::model::closed_chain::ChainState;
+use crate::model::N_JOINTS;
+
+/// The effort index of Eq. 3.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Criterion {
+    /// Eq. 4: the wrist reaction force squared.
+    Reaction,
+    /// Eq. 5: the joint torques squared.
+    Torque,
+}
+
+impl Criterion {
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "reaction" => Some(Self::Reaction),
+            "torque" => Some(Self::Torque),
+            _ => None,
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Reaction => "reaction",
+            Self::Torque => "torque",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueSharingConfig {
+    pub criterion: Criterion,
+    pub w1: f64,
+    pub w2: f64,
+    pub tracking_unit_rad: f64,
+    pub reaction_unit_n: f64,
+    pub torque_unit_nm: f64,
+    pub horizon_s: f64,
+    pub torque_limits_nm: [f64; N_JOINTS],
+    /// Eq. 2 of the internal model.
+    pub k_sw_nm_per_rad: f64,
+    pub c_sw_nm_s_per_rad: f64,
+}
+
+/// The torques chosen and what the internal model predicts they do.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorquePlan {
+    pub tau_nm: [f64; N_JOINTS],
+    pub theta_ddot: f64,
+    pub wrist_force_n: Vec3,
+    /// Predicted tracking error at the horizon (rad).
+    pub tracking_error_rad: f64,
+}
+
+pub struct TorqueSharing {
+    config: TorqueSharingConfig,
+    qp: DenseQp,
+}
+
+impl TorqueSharing {
+    pub fn new(config: TorqueSharingConfig) -> Self {
+        let mut qp = DenseQp::new(N_JOINTS, 0, 2 * N_JOINTS);
+        for j in 0..N_JOINTS {
+            for col in 0..N_JOINTS {
+                let v = if col == j { 1.0 } else { 0.0 };
+                qp.set_a(j, col, v);
+                qp.set_a(N_JOINTS + j, col, -v);
+            }
+            qp.set_b(j, config.torque_limits_nm[j]);
+            qp.set_b(N_JOINTS + j, config.torque_limits_nm[j]);
+        }
+        Self { config, qp }
+    }
+
+    pub fn config(&self) -> &TorqueSharingConfig {
+        &self.config
+    }
+
+    /// The internal model's resisting torque on the wheel (Eq. 2), as a torque on it.
+    pub fn internal_wheel_torque_nm(&self, theta: f64, theta_dot: f64) -> f64 {
+        -(self.config.k_sw_nm_per_rad * theta + self.config.c_sw_nm_s_per_rad * theta_dot)
+    }
+
+    /// Choose the joint torques at `chain` for the MPC's command `theta_des` (rad) moving
+    /// at `theta_des_rate` (rad/s).
+    pub fn solve(
+        &mut self,
+        chain: &ChainState,
+        theta_des: f64,
+        theta_des_rate: f64,
+    ) -> Result<TorquePlan, QpFailure> {
+        let c = &self.config;
+        let h = c.horizon_s;
+        let t_ext = self.internal_wheel_torque_nm(chain.theta, chain.theta_dot);
+        // thetadd(T) = g_a . T + a0
+        let g_a = chain.g / chain.m_eff;
+        let a0 = (t_ext - chain.bias_nm) / chain.m_eff;
+        // e(T) = e_t . T + e0
+        let e_t = g_a * (0.5 * h * h);
+        let e0 = chain.theta + h * chain.theta_dot + 0.5 * h * h * a0 - (theta_des + h * theta_des_rate);
+        // F(T) = W T + w0
+        let jinv_t = chain.jacobian_inv.transpose();
+        let w = jinv_t * (chain.m_g * g_a.transpose() - Mat3::identity());
+        let w0 = jinv_t * (chain.m_g * a0 + chain.c0);
+        let kt = 2.0 * c.w1 / (c.tracking_unit_rad * c.tracking_unit_rad);
+        let (effort_p, effort_c) = match c.criterion {
+            Criterion::Reaction => {
+                let k = 2.0 * c.w2 / (c.reaction_unit_n * c.reaction_unit_n);
+                (w.transpose() * w * k, w.transpose() * w0 * k)
+            }
+            Criterion::Torque => {
+                let k = 2.0 * c.w2 / (c.torque_unit_nm * c.torque_unit_nm);
+                (Mat3::identity() * k, Vec3::zeros())
+            }
+        };
+        let p = e_t * e_t.transpose() * kt + effort_p;
+        let lin = e_t * (kt * e0) + effort_c;
+        for i in 0..N_JOINTS {
+            for j in i..N_JOINTS {
+                self.qp.set_p(i, j, 0.5 * (p[(i, j)] + p[(j, i)]));
+            }
+            self.qp.set_c(i, lin[i]);
+        }
+        let (x, _) = self.qp.solve()?;
+        let tau = Vec3::new(x[0], x[1], x[2]);
+        let theta_ddot = g_a.dot(&tau) + a0;
+        Ok(TorquePlan {
+            tau_nm: tau.into(),
+            theta_ddot,
+            wrist_force_n: w * tau + w0,
+            tracking_error_rad: e_t.dot(&tau) + e0,
+        })
+    }
+}

@@ -1,0 +1,274 @@
+//! The `handwheel` command line (design.md). Bad option values name the option and the
+//! allowed range and exit with status 2 before anything runs; a numerical failure keeps
+//! what was computed up to it, says when and why, and exits with status 1.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::model::Model;
+use crate::sim::{run, ParamsPatch, RunOutput, RunParams};
+use crate::HandwheelError;
+
+#[derive(Debug, Parser)]
+#[command(name = "handwheel", version, about = "Musculoskeletal driver model: arm, muscles, MPC, steering")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Run one simulation and write summary.json and timeseries.csv to --out.
+    Run {
+        #[command(flatten)]
+        options: RunOptions,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Print every run parameter with its default, range and unit (JSON).
+    Params,
+    /// Print the moment arm (mm) of every muscle about every coordinate over +-40 deg
+    /// of wheel angle, as a markdown table.
+    MomentArms {
+        /// Grip angle (deg); default: the model's.
+        #[arg(long = "grip-deg")]
+        grip_deg: Option<f64>,
+        /// With the optional elbow wrap.
+        #[arg(long = "elbow-wrap")]
+        elbow_wrap: bool,
+    },
+}
+
+/// RUN OPTIONS of design.md. Units as printed; converted to SI once.
+#[derive(Debug, Clone, Default, Args)]
+pub struct RunOptions {
+    /// Scenario: lane-change or sine.
+    #[arg(long)]
+    pub scenario: Option<String>,
+    /// Plant: internal (the Appendix-B bicycle car with the wheel of Eq. 2).
+    #[arg(long)]
+    pub plant: Option<String>,
+    /// Forward speed (m/s).
+    #[arg(long)]
+    pub speed: Option<f64>,
+    /// Simulated time (s).
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Grip angle on the rim from 12 o'clock, clockwise as the driver sees it (deg).
+    #[arg(long = "grip-deg")]
+    pub grip_deg: Option<f64>,
+    /// Effort index of torque sharing: reaction (Eq. 4) or torque (Eq. 5).
+    #[arg(long)]
+    pub criterion: Option<String>,
+    /// MPC weight on lateral error (Eq. 1).
+    #[arg(long)]
+    pub q: Option<f64>,
+    /// MPC weight on wheel angle (Eq. 1).
+    #[arg(long)]
+    pub r: Option<f64>,
+    /// Torque-sharing weight on tracking (Eq. 3).
+    #[arg(long)]
+    pub w1: Option<f64>,
+    /// Torque-sharing weight on effort (Eq. 3).
+    #[arg(long)]
+    pub w2: Option<f64>,
+    /// Stretch-reflex stiffness (N/mm).
+    #[arg(long)]
+    pub kp: Option<f64>,
+    /// Stretch-reflex damping (N s/mm).
+    #[arg(long)]
+    pub kd: Option<f64>,
+    /// MPC moves applied before re-solving (1 or 2).
+    #[arg(long = "mpc-apply-moves")]
+    pub mpc_apply_moves: Option<usize>,
+    /// Wrap the triceps heads and anconeus over an elbow cylinder (off: straight lines, as the paper).
+    #[arg(long = "elbow-wrap")]
+    pub elbow_wrap: Option<bool>,
+    /// A JSON object with any of the parameters above (snake_case names, e.g. "speed_m_s");
+    /// options given on the command line override it.
+    #[arg(long)]
+    pub params: Option<PathBuf>,
+}
+
+/// The command-line option that sets a parameter, for error messages.
+pub fn option_for_field(field: &str) -> &str {
+    match field {
+        "speed_m_s" => "--speed",
+        "duration_s" => "--duration",
+        "grip_deg" => "--grip-deg",
+        "scenario" => "--scenario",
+        "plant" => "--plant",
+        "criterion" => "--criterion",
+        "q" => "--q",
+        "r" => "--r",
+        "w1" => "--w1",
+        "w2" => "--w2",
+        "kp" => "--kp",
+        "kd" => "--kd",
+        "mpc_apply_moves" => "--mpc-apply-moves",
+        "elbow_wrap" => "--elbow-wrap",
+        other => other,
+    }
+}
+
+impl RunOptions {
+    /// The parameters: defaults, then the --params file, then the options.
+    pub fn to_params(&self, model: &Model) -> Result<RunParams, HandwheelError> {
+        let mut patch = match &self.params {
+            Some(path) => {
+                let text = std::fs::read_to_string(path)
+                    .map_err(|e| HandwheelError::invalid("params", format!("cannot read {}: {e}", path.display())))?;
+                serde_json::from_str::<ParamsPatch>(&text)
+                    .map_err(|e| HandwheelError::invalid("params", format!("{}: {e}", path.display())))?
+            }
+            None => ParamsPatch::default(),
+        };
+        let over = |dst: &mut Option<f64>, src: Option<f64>| {
+            if src.is_some() {
+                *dst = src;
+            }
+        };
+        if self.scenario.is_some() {
+            patch.scenario = self.scenario.clone();
+        }
+        if self.plant.is_some() {
+            patch.plant = self.plant.clone();
+        }
+        if self.criterion.is_some() {
+            patch.criterion = self.criterion.clone();
+        }
+        over(&mut patch.speed_m_s, self.speed);
+        over(&mut patch.duration_s, self.duration);
+        over(&mut patch.grip_deg, self.grip_deg);
+        over(&mut patch.q, self.q);
+        over(&mut patch.r, self.r);
+        over(&mut patch.w1, self.w1);
+        over(&mut patch.w2, self.w2);
+        over(&mut patch.kp, self.kp);
+        over(&mut patch.kd, self.kd);
+        if self.mpc_apply_moves.is_some() {
+            patch.mpc_apply_moves = self.mpc_apply_moves;
+        }
+        if self.elbow_wrap.is_some() {
+            patch.elbow_wrap = self.elbow_wrap;
+        }
+        RunParams::from_patch(model, &patch)
+    }
+}
+
+fn report_error(e: &HandwheelError) {
+    match e {
+        HandwheelError::InvalidParameter { field, message } => {
+            eprintln!("error: {} ({field}): {message}", option_for_field(field))
+        }
+        other => eprintln!("error: {other}"),
+    }
+}
+
+/// Write summary.json and timeseries.csv of a run to `out`.
+pub fn write_run(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
+    std::fs::create_dir_all(out).map_err(|e| HandwheelError::Io(format!("{}: {e}", out.display())))?;
+    let mut summary = serde_json::to_value(&output.summary).map_err(|e| HandwheelError::Io(e.to_string()))?;
+    if let Some(f) = &output.failure {
+        summary["failure"] = serde_json::Value::String(f.to_string());
+    }
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| HandwheelError::Io(e.to_string()))?;
+    crate::edges::files::write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    let csv = crate::edges::csv::to_csv(model, &output.records);
+    crate::edges::files::write_atomic(&out.join("timeseries.csv"), csv.as_bytes())
+}
+
+pub fn main_with(cli: Cli) -> ExitCode {
+    let model = match Model::paper() {
+        Ok(m) => m,
+        Err(e) => {
+            report_error(&e);
+            return ExitCode::from(1);
+        }
+    };
+    match cli.command {
+        Command::Params => {
+            let defaults = RunParams::defaults(&model);
+            let specs: Vec<_> = crate::sim::PARAM_SPECS
+                .iter()
+                .map(|s| {
+                    serde_json::json!({
+                        "name": s.name, "unit": s.unit, "min": s.min, "max": s.max,
+                        "default": defaults.numeric(s.name), "description": s.description,
+                    })
+                })
+                .collect();
+            println!("{}", serde_json::to_string_pretty(&specs).expect("plain JSON"));
+            ExitCode::SUCCESS
+        }
+        Command::MomentArms { grip_deg, elbow_wrap } => {
+            let grip = match grip_deg {
+                Some(g) => match RunParams::from_patch(&model, &ParamsPatch { grip_deg: Some(g), ..Default::default() }) {
+                    Ok(p) => p.grip_rad(),
+                    Err(e) => {
+                        report_error(&e);
+                        return ExitCode::from(2);
+                    }
+                },
+                None => model.wheel.grip_rad,
+            };
+            match crate::edges::tables::moment_arm_sign_table(&model, grip, elbow_wrap, 40.0, 10.0) {
+                Ok(t) => {
+                    println!("{t}");
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    report_error(&e);
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Command::Run { options, out } => {
+            let params = match options.to_params(&model) {
+                Ok(p) => p,
+                Err(e) => {
+                    report_error(&e);
+                    return ExitCode::from(2);
+                }
+            };
+            let output = match run(&model, &params) {
+                Ok(o) => o,
+                Err(e) => {
+                    report_error(&e);
+                    return ExitCode::from(2);
+                }
+            };
+            if let Err(e) = write_run(&model, &output, &out) {
+                report_error(&e);
+                return ExitCode::from(1);
+            }
+            let s = &output.summary;
+            println!(
+                "{} / {} / {}: {} steps, rms lateral error {:.3} m, max wheel angle {:.1} deg, \
+                 peak torques elbow {:.2} shoulder_z {:.2} shoulder_y {:.2} N m, peak wrist force {:.1} N, \
+                 reserve frames {}, {:.0}x real time -> {}",
+                s.scenario,
+                s.plant,
+                s.criterion,
+                s.steps,
+                s.rms_lateral_error_m,
+                s.max_abs_theta_sw_deg,
+                s.peak_tau_nm.elbow,
+                s.peak_tau_nm.shoulder_z,
+                s.peak_tau_nm.shoulder_y,
+                s.peak_wrist_force_n,
+                s.reserve_frames,
+                s.realtime_factor,
+                out.display()
+            );
+            if let Some(f) = &output.failure {
+                report_error(f);
+                return ExitCode::from(1);
+            }
+            ExitCode::SUCCESS
+        }
+    }
+}

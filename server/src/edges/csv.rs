@@ -1,0 +1,77 @@
+//! `timeseries.csv` (design.md): one row per 10 ms control interval, SI units (angles in
+//! rad), with exactly this header:
+//!
+//! `t, y_des, y, theta_sw_des, theta_sw, q_shoulder_z, q_shoulder_y, q_elbow, tau_elbow,
+//! tau_shoulder_z, tau_shoulder_y, wrist_fx, wrist_fy, wrist_fz, f_CORB ... f_BRD,
+//! steer_torque` (wrist forces: axial, radial, tangential to the wheel as in Fig. 8).
+
+use std::fmt::Write;
+
+use crate::model::{Model, ELBOW, SHOULDER_Y, SHOULDER_Z};
+use crate::sim::StepRecord;
+
+/// The header's column names.
+pub fn header(model: &Model) -> Vec<String> {
+    let mut cols: Vec<String> = [
+        "t",
+        "y_des",
+        "y",
+        "theta_sw_des",
+        "theta_sw",
+        "q_shoulder_z",
+        "q_shoulder_y",
+        "q_elbow",
+        "tau_elbow",
+        "tau_shoulder_z",
+        "tau_shoulder_y",
+        "wrist_fx",
+        "wrist_fy",
+        "wrist_fz",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    cols.extend(model.muscles.names().iter().map(|n| format!("f_{n}")));
+    cols.push("steer_torque".into());
+    cols
+}
+
+/// One row's values in header order.
+pub fn row(r: &StepRecord) -> Vec<f64> {
+    let mut v = vec![
+        r.t_s,
+        r.y_des_m,
+        r.y_m,
+        r.theta_des_rad,
+        r.theta_rad,
+        r.q_rad[SHOULDER_Z],
+        r.q_rad[SHOULDER_Y],
+        r.q_rad[ELBOW],
+        r.tau_nm[ELBOW],
+        r.tau_nm[SHOULDER_Z],
+        r.tau_nm[SHOULDER_Y],
+        r.wrist_force_n[0],
+        r.wrist_force_n[1],
+        r.wrist_force_n[2],
+    ];
+    v.extend_from_slice(&r.forces_n);
+    v.push(r.steer_torque_nm);
+    v
+}
+
+/// The whole file. Values use Rust's shortest round-trip formatting.
+pub fn to_csv(model: &Model, records: &[StepRecord]) -> String {
+    let mut s = header(model).join(",");
+    s.push('\n');
+    for r in records {
+        let values = row(r);
+        for (i, v) in values.iter().enumerate() {
+            if i > 0 {
+                s.push(',');
+            }
+            let _ = write!(s, "{v}");
+        }
+        s.push('\n');
+    }
+    s
+}

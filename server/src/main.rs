@@ -1,0 +1,5 @@
+use clap::Parser;
+
+fn main() -> std::process::ExitCode {
+    handwheel::edges::cli::main_with(handwheel::edges::cli::Cli::parse())
+}

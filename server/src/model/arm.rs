@@ -1,0 +1,106 @@
+//! The arm's segments (paper Table 2) in SI units, and the forearm as one rigid body
+//! (ulna + radius: no pronation or supination, Sec. 2.1).
+
+use super::assets::{ArmFile, SegmentFile};
+use super::positive;
+use crate::math::{Mat3, Vec3};
+use crate::HandwheelError;
+
+/// A rigid segment: mass, centre of mass on the bone's x axis, principal inertia about
+/// the centre of mass in the bone frame (x along the bone).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Segment {
+    pub mass_kg: f64,
+    pub length_m: f64,
+    pub com_from_proximal_m: f64,
+    pub inertia_com_kg_m2: Vec3,
+}
+
+impl Segment {
+    fn from_file(name: &str, s: &SegmentFile, unit: f64) -> Result<Self, HandwheelError> {
+        let file = "arm.toml";
+        positive(file, &format!("{name}.mass_kg"), s.mass_kg)?;
+        positive(file, &format!("{name}.length_m"), s.length_m)?;
+        for (i, v) in s.inertia_xx_yy_zz.iter().enumerate() {
+            positive(file, &format!("{name}.inertia_xx_yy_zz[{i}]"), *v)?;
+        }
+        if !(0.0..=s.length_m).contains(&s.com_from_proximal_m) {
+            return Err(HandwheelError::Asset {
+                file: file.into(),
+                message: format!("`{name}.com_from_proximal_m` must lie on the bone"),
+            });
+        }
+        Ok(Self {
+            mass_kg: s.mass_kg,
+            length_m: s.length_m,
+            com_from_proximal_m: s.com_from_proximal_m,
+            inertia_com_kg_m2: Vec3::from(s.inertia_xx_yy_zz) * unit,
+        })
+    }
+
+    /// Centre of mass in the bone frame.
+    pub fn com_local(&self) -> Vec3 {
+        Vec3::new(self.com_from_proximal_m, 0.0, 0.0)
+    }
+
+    /// Inertia tensor about the centre of mass in the bone frame.
+    pub fn inertia_local(&self) -> Mat3 {
+        Mat3::from_diagonal(&self.inertia_com_kg_m2)
+    }
+
+    /// Two segments on the same x axis, joined rigidly (parallel-axis theorem).
+    pub fn combine(a: &Segment, b: &Segment) -> Segment {
+        let m = a.mass_kg + b.mass_kg;
+        let c = (a.mass_kg * a.com_from_proximal_m + b.mass_kg * b.com_from_proximal_m) / m;
+        let shift = |s: &Segment| {
+            let d = s.com_from_proximal_m - c;
+            s.inertia_com_kg_m2 + Vec3::new(0.0, s.mass_kg * d * d, s.mass_kg * d * d)
+        };
+        Segment {
+            mass_kg: m,
+            length_m: a.length_m.max(b.length_m),
+            com_from_proximal_m: c,
+            inertia_com_kg_m2: shift(a) + shift(b),
+        }
+    }
+}
+
+/// The arm: humerus, forearm (ulna + radius), hand; gravity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmModel {
+    pub humerus: Segment,
+    pub forearm: Segment,
+    pub hand: Segment,
+    pub gravity_m_s2: f64,
+    pub inertia_unit_kg_m2: f64,
+}
+
+impl ArmModel {
+    pub fn from_file(f: &ArmFile) -> Result<Self, HandwheelError> {
+        let unit = positive("arm.toml", "inertia_unit_kg_m2", f.inertia_unit_kg_m2)?;
+        let ulna = Segment::from_file("ulna", &f.ulna, unit)?;
+        let radius = Segment::from_file("radius", &f.radius, unit)?;
+        Ok(Self {
+            humerus: Segment::from_file("humerus", &f.humerus, unit)?,
+            forearm: Segment::combine(&ulna, &radius),
+            hand: Segment::from_file("hand", &f.hand, unit)?,
+            gravity_m_s2: positive("arm.toml", "gravity_m_s2", f.gravity_m_s2)?,
+            inertia_unit_kg_m2: unit,
+        })
+    }
+
+    /// Upper-arm length: shoulder centre to elbow centre.
+    pub fn upper_length_m(&self) -> f64 {
+        self.humerus.length_m
+    }
+
+    /// Forearm length: elbow centre to wrist centre.
+    pub fn forearm_length_m(&self) -> f64 {
+        self.forearm.length_m
+    }
+
+    /// Gravity vector in the torso frame.
+    pub fn gravity(&self) -> Vec3 {
+        Vec3::new(0.0, 0.0, -self.gravity_m_s2)
+    }
+}

@@ -1,0 +1,182 @@
+//! The closed chain arm + hand + wheel, reduced to its one degree of freedom, the wheel
+//! angle theta (paper Sec. 2.1: "the steering wheel angle will fully define all the joint
+//! angles").
+//!
+//! Inverse kinematics gives q(theta). The wrist stays on the rim, `J(q) qdot = p'(theta)
+//! thetadot`, so `qdot = G thetadot` with `G = J^-1 p'` and `qdd = G thetadd + H thetadot^2`
+//! with `J H = p'' - Jdot G` (`Jdot G` is the wrist's acceleration at `qdd = 0`, `qd = G`).
+//!
+//! The arm obeys `M qdd + b = tau + J^T F` (F: the wheel's force on the forearm at the
+//! wrist), the wheel + hand `I_w thetadd = T_ext - m_hand g p'_z - p'.F`. Projecting the
+//! arm's equation on G and adding:
+//!
+//! `m_eff thetadd = G.tau - G.(M H thetadot^2 + b) - m_hand g p'_z + T_ext`,
+//! `m_eff = I_w + G^T M G`,
+//!
+//! and the wrist reaction follows from the arm's equation, `F = J^-T (M qdd + b - tau)`.
+
+use super::arm_dynamics::{forward_pass, inverse_dynamics, kinetic_energy, mass_matrix, potential_energy};
+use super::kinematics::{inverse_kinematics, ArmFrames, IkFailure};
+use super::wheel::GripPoint;
+use super::{Model, N_JOINTS};
+use crate::math::{Mat3, Vec3};
+
+/// Everything the dynamics needs at one state (theta, thetadot).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainState {
+    pub theta: f64,
+    pub theta_dot: f64,
+    pub grip: GripPoint,
+    pub frames: ArmFrames,
+    pub q: [f64; N_JOINTS],
+    pub qd: [f64; N_JOINTS],
+    /// dq/dtheta.
+    pub g: Vec3,
+    /// d2q/dtheta2.
+    pub h: Vec3,
+    pub jacobian: Mat3,
+    pub jacobian_inv: Mat3,
+    pub mass_matrix: Mat3,
+    /// M H thetadot^2 + b(q, qd): the arm's inverse dynamics at thetadd = 0.
+    pub c0: Vec3,
+    /// M G.
+    pub m_g: Vec3,
+    /// Effective inertia about the wheel axis (kg m^2).
+    pub m_eff: f64,
+    /// G.c0 + m_hand g p'_z: everything but tau and T_ext on the right-hand side.
+    pub bias_nm: f64,
+}
+
+/// Why the chain cannot be evaluated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ChainFailure {
+    Unreachable(IkFailure),
+    /// The arm is straight (or folded): the wrist Jacobian is singular.
+    SingularJacobian,
+}
+
+impl std::fmt::Display for ChainFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ChainFailure::Unreachable(e) => e.fmt(f),
+            ChainFailure::SingularJacobian => write!(f, "the arm is fully stretched (singular wrist Jacobian)"),
+        }
+    }
+}
+
+/// The kinematics of the closed chain at (theta, thetadot): pose, joint rates, Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainKinematics {
+    pub grip: GripPoint,
+    pub frames: ArmFrames,
+    pub jacobian: Mat3,
+    pub jacobian_inv: Mat3,
+    /// dq/dtheta.
+    pub g: Vec3,
+    pub qd: [f64; N_JOINTS],
+}
+
+impl ChainKinematics {
+    pub fn new(model: &Model, grip_rad: f64, theta: f64, theta_dot: f64) -> Result<Self, ChainFailure> {
+        let grip = model.wheel.grip_point(grip_rad, theta);
+        let q = inverse_kinematics(&model.arm, grip.position).map_err(ChainFailure::Unreachable)?;
+        let frames = ArmFrames::new(&model.arm, q);
+        let jacobian = frames.wrist_jacobian();
+        // |det J| = L1 L2 rho sin(elbow) in m^3: below 1e-9 the arm is as good as straight.
+        if jacobian.determinant().abs() < 1e-9 {
+            return Err(ChainFailure::SingularJacobian);
+        }
+        let jacobian_inv = jacobian.try_inverse().ok_or(ChainFailure::SingularJacobian)?;
+        let g = jacobian_inv * grip.tangent;
+        Ok(Self {
+            grip,
+            frames,
+            jacobian,
+            jacobian_inv,
+            g,
+            qd: (g * theta_dot).into(),
+        })
+    }
+}
+
+impl ChainState {
+    pub fn new(model: &Model, grip_rad: f64, theta: f64, theta_dot: f64) -> Result<Self, ChainFailure> {
+        let arm = &model.arm;
+        let wheel = &model.wheel;
+        let ChainKinematics {
+            grip,
+            frames,
+            jacobian,
+            jacobian_inv,
+            g,
+            qd,
+        } = ChainKinematics::new(model, grip_rad, theta, theta_dot)?;
+        let g_arr: [f64; N_JOINTS] = g.into();
+        let wrist_bias = forward_pass(arm, &frames, &g_arr, &[0.0; N_JOINTS]).wrist_acc;
+        let h = jacobian_inv * (grip.curvature - wrist_bias);
+        let qdd_v: [f64; N_JOINTS] = (h * (theta_dot * theta_dot)).into();
+        let mass_matrix = mass_matrix(arm, &frames);
+        let c0 = Vec3::from(inverse_dynamics(arm, &frames, &qd, &qdd_v, &Vec3::zeros(), true));
+        let m_g = mass_matrix * g;
+        let m_eff = wheel.inertia_with_hand_kg_m2() + g.dot(&m_g);
+        let bias_nm = g.dot(&c0) + wheel.hand_mass_kg * arm.gravity_m_s2 * grip.tangent.z;
+        Ok(Self {
+            theta,
+            theta_dot,
+            grip,
+            frames,
+            q: frames.q,
+            qd,
+            g,
+            h,
+            jacobian,
+            jacobian_inv,
+            mass_matrix,
+            c0,
+            m_g,
+            m_eff,
+            bias_nm,
+        })
+    }
+
+    /// Wheel acceleration under joint torques `tau` and the car's torque on the wheel.
+    pub fn theta_ddot(&self, tau: &[f64; N_JOINTS], external_torque_nm: f64) -> f64 {
+        (self.g.dot(&Vec3::from(*tau)) - self.bias_nm + external_torque_nm) / self.m_eff
+    }
+
+    /// Joint accelerations at wheel acceleration `theta_ddot`.
+    pub fn qdd(&self, theta_ddot: f64) -> Vec3 {
+        self.g * theta_ddot + self.h * (self.theta_dot * self.theta_dot)
+    }
+
+    /// The wheel's force on the forearm at the wrist, `F = J^-T (M qdd + b - tau)`.
+    pub fn wrist_force(&self, tau: &[f64; N_JOINTS], theta_ddot: f64) -> Vec3 {
+        let tau_id = self.m_g * theta_ddot + self.c0;
+        self.jacobian_inv.transpose() * (tau_id - Vec3::from(*tau))
+    }
+
+    /// Inverse dynamics: the joint torques that give `theta_ddot` while the wheel pushes
+    /// on the forearm with `wrist_force`: `tau = M qdd + b - J^T F`.
+    pub fn joint_torques(&self, theta_ddot: f64, wrist_force: &Vec3) -> [f64; N_JOINTS] {
+        (self.m_g * theta_ddot + self.c0 - self.jacobian.transpose() * wrist_force).into()
+    }
+
+    /// The wheel's own equation: the torque on wheel + hand that the wrist force leaves,
+    /// `I_w thetadd - (T_ext - m_hand g p'_z - p'.F)`; zero for a consistent motion.
+    pub fn wheel_residual_nm(&self, model: &Model, theta_ddot: f64, wrist_force: &Vec3, external_torque_nm: f64) -> f64 {
+        let w = &model.wheel;
+        w.inertia_with_hand_kg_m2() * theta_ddot
+            - (external_torque_nm - w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.tangent.z
+                - self.grip.tangent.dot(wrist_force))
+    }
+
+    /// Total mechanical energy of arm + hand + wheel (J): kinetic energy from the bodies'
+    /// velocities, potential energy of arm and hand in gravity.
+    pub fn energy(&self, model: &Model) -> f64 {
+        let w = &model.wheel;
+        kinetic_energy(&model.arm, &self.frames, &self.qd)
+            + 0.5 * w.inertia_with_hand_kg_m2() * self.theta_dot * self.theta_dot
+            + potential_energy(&model.arm, &self.frames)
+            + w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.position.z
+    }
+}

@@ -1,0 +1,89 @@
+//! What the steering wheel steers. Every plant offers the same interface to the closed
+//! loop: the torque the car puts on the wheel, the state the MPC measures, the car's pose,
+//! and a step forward in time.
+//!
+//! The `internal` plant is the paper's internal model turned into the real world: the
+//! Appendix-B bicycle car ([`super::bicycle`]) with the wheel resisting as Eq. 2 says,
+//! `T_sw = K_sw theta + C_sw thetadot`. The high-fidelity car plugs in the same way.
+
+use super::bicycle::{BicycleParams, Mat4, Vec4};
+
+/// Position and heading of the car on the road (m, m, rad), x along the road.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CarPose {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub yaw_rad: f64,
+}
+
+pub trait Plant: Send {
+    /// Torque on the steering wheel from the car (N m), positive in the direction of a
+    /// positive wheel angle, for the wheel at `theta` (rad) turning at `theta_dot`.
+    fn steer_torque_nm(&self, theta: f64, theta_dot: f64) -> f64;
+    /// Advance by `dt` with the wheel moving from `theta_start` to `theta_end`.
+    fn advance(&mut self, dt: f64, theta_start: f64, theta_end: f64);
+    /// The bicycle-model state the MPC measures: `[v, r, y, psi]`.
+    fn mpc_state(&self) -> [f64; 4];
+    fn pose(&self) -> CarPose;
+    fn name(&self) -> &'static str;
+}
+
+/// The `internal` plant: bicycle car + Eq. 2 wheel.
+#[derive(Debug, Clone)]
+pub struct InternalPlant {
+    ad: Mat4,
+    bd: Vec4,
+    dt: f64,
+    state: Vec4,
+    x_m: f64,
+    speed_m_s: f64,
+    k_sw: f64,
+    c_sw: f64,
+}
+
+impl InternalPlant {
+    /// `dt` is the step `advance` will be called with (the discretisation is exact there).
+    pub fn new(car: &BicycleParams, k_sw_nm_per_rad: f64, c_sw_nm_s_per_rad: f64, dt: f64) -> Self {
+        let (ad, bd) = car.discrete(dt);
+        Self {
+            ad,
+            bd,
+            dt,
+            state: Vec4::zeros(),
+            x_m: 0.0,
+            speed_m_s: car.speed_m_s,
+            k_sw: k_sw_nm_per_rad,
+            c_sw: c_sw_nm_s_per_rad,
+        }
+    }
+}
+
+impl Plant for InternalPlant {
+    fn steer_torque_nm(&self, theta: f64, theta_dot: f64) -> f64 {
+        -(self.k_sw * theta + self.c_sw * theta_dot)
+    }
+
+    fn advance(&mut self, dt: f64, theta_start: f64, theta_end: f64) {
+        debug_assert!((dt - self.dt).abs() < 1e-12, "InternalPlant is discretised for dt = {}", self.dt);
+        // The wheel angle's mean over the step, held: exact for a linear ramp to O(dt^2).
+        let u = 0.5 * (theta_start + theta_end);
+        self.state = self.ad * self.state + self.bd * u;
+        self.x_m += self.speed_m_s * dt;
+    }
+
+    fn mpc_state(&self) -> [f64; 4] {
+        self.state.into()
+    }
+
+    fn pose(&self) -> CarPose {
+        CarPose {
+            x_m: self.x_m,
+            y_m: self.state[2],
+            yaw_rad: self.state[3],
+        }
+    }
+
+    fn name(&self) -> &'static str {
+        "internal"
+    }
+}

@@ -1,0 +1,73 @@
+//! Manoeuvres: the desired path y_des(x) on a straight road (paper Sec. 5: the step-like
+//! lane change of Fig. 6 and the sinusoidal task of Fig. 11). Data in
+//! assets/model/manoeuvres.toml.
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::assets::ManoeuvresFile;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Scenario {
+    #[serde(rename = "lane-change")]
+    LaneChange,
+    #[serde(rename = "sine")]
+    Sine,
+}
+
+impl Scenario {
+    pub const ALL: [Scenario; 2] = [Scenario::LaneChange, Scenario::Sine];
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|c| c.as_str() == s)
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Scenario::LaneChange => "lane-change",
+            Scenario::Sine => "sine",
+        }
+    }
+}
+
+/// The desired path of one scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Manoeuvre {
+    /// A step of `offset_m` at `start_m`, smoothed by a half cosine over `transition_m`.
+    LaneChange { start_m: f64, transition_m: f64, offset_m: f64 },
+    /// `amplitude sin(2 pi (x - start) / wavelength)` after `start_m`.
+    Sine { start_m: f64, wavelength_m: f64, amplitude_m: f64 },
+}
+
+impl Manoeuvre {
+    pub fn from_file(scenario: Scenario, f: &ManoeuvresFile) -> Self {
+        match scenario {
+            Scenario::LaneChange => Manoeuvre::LaneChange {
+                start_m: f.lane_change.start_m,
+                transition_m: f.lane_change.transition_m,
+                offset_m: f.lane_change.offset_m,
+            },
+            Scenario::Sine => Manoeuvre::Sine {
+                start_m: f.sine.start_m,
+                wavelength_m: f.sine.wavelength_m,
+                amplitude_m: f.sine.amplitude_m,
+            },
+        }
+    }
+
+    /// Desired lateral position (m) at distance `x_m` along the road.
+    pub fn y_des(&self, x_m: f64) -> f64 {
+        match *self {
+            Manoeuvre::LaneChange { start_m, transition_m, offset_m } => {
+                let s = ((x_m - start_m) / transition_m).clamp(0.0, 1.0);
+                offset_m * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+            }
+            Manoeuvre::Sine { start_m, wavelength_m, amplitude_m } => {
+                if x_m <= start_m {
+                    0.0
+                } else {
+                    amplitude_m * (std::f64::consts::TAU * (x_m - start_m) / wavelength_m).sin()
+                }
+            }
+        }
+    }
+}

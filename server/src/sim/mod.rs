@@ -1,0 +1,13 @@
+//! How time advances: manoeuvres, run parameters, the closed loop, integration and the
+//! step record.
+
+pub mod closed_loop;
+pub mod integrator;
+pub mod manoeuvre;
+pub mod params;
+pub mod record;
+
+pub use closed_loop::{run, RunOutput, Simulation};
+pub use manoeuvre::{Manoeuvre, Scenario};
+pub use params::{ParamSpec, ParamsPatch, PlantKind, RunParams, PARAM_SPECS};
+pub use record::{StepRecord, Summary};

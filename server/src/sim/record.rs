@@ -1,0 +1,139 @@
+//! What one control interval leaves behind (a row of the CSV, a frame of the stream), and
+//! the run's summary (design.md: summary.json).
+
+use serde::Serialize;
+
+use crate::model::{Model, ELBOW, N_JOINTS, N_MUSCLES, SHOULDER_Y, SHOULDER_Z};
+
+use super::params::RunParams;
+
+/// The state and every signal at the start of one 10 ms control interval. SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepRecord {
+    pub t_s: f64,
+    pub x_m: f64,
+    pub y_des_m: f64,
+    pub y_m: f64,
+    pub yaw_rad: f64,
+    pub theta_des_rad: f64,
+    pub theta_rad: f64,
+    pub theta_dot_rad_s: f64,
+    /// Joint angles and rates, chain order (shoulder_z, shoulder_y, elbow).
+    pub q_rad: [f64; N_JOINTS],
+    pub qd_rad_s: [f64; N_JOINTS],
+    /// Joint torques acting (muscles + reserves), chain order.
+    pub tau_nm: [f64; N_JOINTS],
+    /// Joint torques chosen by torque sharing (Eq. 3), chain order.
+    pub tau_ref_nm: [f64; N_JOINTS],
+    /// The wheel's force on the forearm at the wrist: axial, radial, tangential (Fig. 8).
+    pub wrist_force_n: [f64; 3],
+    /// Final muscle forces (reference + reflex, clamped).
+    pub forces_n: [f64; N_MUSCLES],
+    /// Reference muscle forces from force sharing (Eq. 6-8).
+    pub forces_ref_n: [f64; N_MUSCLES],
+    pub reserve_nm: [f64; N_JOINTS],
+    /// Torque on the wheel from the car.
+    pub steer_torque_nm: f64,
+    /// Sum over joints of the antagonists' and the agonists' moments (N m).
+    pub antagonist_moment_nm: f64,
+    pub agonist_moment_nm: f64,
+}
+
+impl StepRecord {
+    /// Every number finite (a record is only written if so).
+    pub fn is_finite(&self) -> bool {
+        let scalars = [
+            self.t_s,
+            self.x_m,
+            self.y_des_m,
+            self.y_m,
+            self.yaw_rad,
+            self.theta_des_rad,
+            self.theta_rad,
+            self.theta_dot_rad_s,
+            self.steer_torque_nm,
+            self.antagonist_moment_nm,
+            self.agonist_moment_nm,
+        ];
+        crate::math::all_finite(&scalars)
+            && crate::math::all_finite(&self.q_rad)
+            && crate::math::all_finite(&self.qd_rad_s)
+            && crate::math::all_finite(&self.tau_nm)
+            && crate::math::all_finite(&self.tau_ref_nm)
+            && crate::math::all_finite(&self.wrist_force_n)
+            && crate::math::all_finite(&self.forces_n)
+            && crate::math::all_finite(&self.forces_ref_n)
+            && crate::math::all_finite(&self.reserve_nm)
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PeakTorques {
+    pub elbow: f64,
+    pub shoulder_z: f64,
+    pub shoulder_y: f64,
+}
+
+/// design.md's summary.json, plus the co-contraction index.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub scenario: String,
+    pub plant: String,
+    pub criterion: String,
+    pub speed_m_s: f64,
+    pub duration_s: f64,
+    pub steps: usize,
+    pub wall_s: f64,
+    pub realtime_factor: f64,
+    pub rms_lateral_error_m: f64,
+    pub max_abs_theta_sw_deg: f64,
+    pub peak_tau_nm: PeakTorques,
+    pub peak_wrist_force_n: f64,
+    pub peak_muscle_force_n: serde_json::Map<String, serde_json::Value>,
+    pub reserve_frames: usize,
+    /// Sum over time and joints of antagonist moments over that of agonist moments:
+    /// 0 without co-contraction.
+    pub co_contraction_index: f64,
+}
+
+impl Summary {
+    pub fn new(model: &Model, params: &RunParams, records: &[StepRecord], wall_s: f64, reserve_threshold_nm: f64) -> Self {
+        let n = records.len().max(1) as f64;
+        let peak = |f: &dyn Fn(&StepRecord) -> f64| records.iter().map(f).fold(0.0_f64, |m, v| m.max(v.abs()));
+        let rms = (records.iter().map(|r| (r.y_m - r.y_des_m).powi(2)).sum::<f64>() / n).sqrt();
+        let mut muscles = serde_json::Map::new();
+        for (i, name) in model.muscles.names().iter().enumerate() {
+            muscles.insert(name.to_string(), serde_json::json!(peak(&|r| r.forces_n[i])));
+        }
+        let anti: f64 = records.iter().map(|r| r.antagonist_moment_nm).sum();
+        let ago: f64 = records.iter().map(|r| r.agonist_moment_nm).sum();
+        let simulated = records.last().map_or(0.0, |r| r.t_s) + model.control.timing.control_interval_s;
+        Self {
+            scenario: params.scenario.as_str().into(),
+            plant: params.plant.as_str().into(),
+            criterion: params.criterion.as_str().into(),
+            speed_m_s: params.speed_m_s,
+            duration_s: params.duration_s,
+            steps: records.len(),
+            wall_s,
+            realtime_factor: if wall_s > 0.0 { simulated / wall_s } else { 0.0 },
+            rms_lateral_error_m: rms,
+            max_abs_theta_sw_deg: peak(&|r| r.theta_rad).to_degrees(),
+            peak_tau_nm: PeakTorques {
+                elbow: peak(&|r| r.tau_nm[ELBOW]),
+                shoulder_z: peak(&|r| r.tau_nm[SHOULDER_Z]),
+                shoulder_y: peak(&|r| r.tau_nm[SHOULDER_Y]),
+            },
+            peak_wrist_force_n: records
+                .iter()
+                .map(|r| r.wrist_force_n.iter().map(|f| f * f).sum::<f64>().sqrt())
+                .fold(0.0, f64::max),
+            peak_muscle_force_n: muscles,
+            reserve_frames: records
+                .iter()
+                .filter(|r| r.reserve_nm.iter().any(|t| t.abs() > reserve_threshold_nm))
+                .count(),
+            co_contraction_index: if ago > 0.0 { anti / ago } else { 0.0 },
+        }
+    }
+}

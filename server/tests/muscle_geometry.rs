@@ -1,0 +1,137 @@
+//! Muscle geometry: moment arms equal minus the length derivatives (central
+//! differences), do virtual work (T = R f equals the joint torques of the muscles'
+//! forces applied at their attachment points), and the sign table over the steering
+//! range shows what model-notes warns of.
+
+use handwheel::math::Vec3;
+use handwheel::model::closed_chain::ChainKinematics;
+use handwheel::model::kinematics::ArmFrames;
+use handwheel::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
+use handwheel::model::Model;
+
+fn model() -> Model {
+    Model::paper().expect("the embedded model data parse")
+}
+
+const POSES: [[f64; 3]; 4] = [[0.02, 0.30, 1.43], [0.17, 0.17, 1.14], [0.13, 0.60, 1.46], [-0.2, 0.4, 0.3]];
+
+#[test]
+fn moment_arms_are_minus_length_derivatives() {
+    let m = model();
+    let h = 1e-6;
+    for wrap in [false, true] {
+        for q in POSES {
+            let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), wrap);
+            for j in 0..3 {
+                let (mut qp, mut qm) = (q, q);
+                qp[j] += h;
+                qm[j] -= h;
+                let lp = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, qp), wrap).lengths();
+                let lm = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, qm), wrap).lengths();
+                for i in 0..N_MUSCLES {
+                    let fd = -(lp[i] - lm[i]) / (2.0 * h);
+                    let err = (fd - g.moment_arms[j][i]).abs();
+                    assert!(err < 1e-8, "wrap {wrap}, {} about joint {j} at {q:?}: {} vs {fd}", m.muscles.muscles[i].name, g.moment_arms[j][i]);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn lengthening_velocity_is_the_time_derivative_of_length() {
+    let m = model();
+    let q = POSES[0];
+    let qd = [0.3, -0.5, 0.8];
+    let dt = 1e-6;
+    let step = |s: f64| std::array::from_fn::<f64, 3, _>(|j| q[j] + s * qd[j]);
+    for wrap in [false, true] {
+        let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), wrap);
+        let v = g.lengthening_velocities(&qd);
+        let lp = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, step(dt)), wrap).lengths();
+        let lm = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, step(-dt)), wrap).lengths();
+        for i in 0..N_MUSCLES {
+            assert!((v[i] - (lp[i] - lm[i]) / (2.0 * dt)).abs() < 1e-8);
+        }
+    }
+}
+
+/// Joint torques of straight muscles from statics alone: each muscle pulls its two
+/// attachment points toward each other; the torque about joint j is the moment, about
+/// the joint axis, of the forces on the bodies distal to it.
+#[test]
+fn virtual_work_straight_lines() {
+    let m = model();
+    for q in POSES {
+        let frames = ArmFrames::new(&m.arm, q);
+        let g = MuscleGeometry::new(&m.muscles, &frames, false);
+        let forces: [f64; N_MUSCLES] = std::array::from_fn(|i| 10.0 + 7.0 * i as f64);
+        let tau = g.joint_torques(&forces);
+        let mut tau_statics = [0.0; 3];
+        for (i, mu) in m.muscles.muscles.iter().enumerate() {
+            let a = mu.origin_body.to_world(&frames, &mu.origin_m);
+            let b = mu.insertion_body.to_world(&frames, &mu.insertion_m);
+            let u = (b - a).normalize();
+            // Force on the insertion's body: toward the origin; on the origin's body: toward the insertion.
+            for (j, t) in tau_statics.iter_mut().enumerate() {
+                let o = frames.joint_centre(j);
+                let axis = frames.axes[j];
+                let moment = |p: Vec3, f: Vec3| axis.dot(&(p - o).cross(&f));
+                if mu.insertion_body.moving_joints().contains(&j) {
+                    *t += moment(b, -u * forces[i]);
+                }
+                if mu.origin_body.moving_joints().contains(&j) {
+                    *t += moment(a, u * forces[i]);
+                }
+            }
+        }
+        for j in 0..3 {
+            assert!((tau[j] - tau_statics[j]).abs() < 1e-10, "joint {j}: {} vs {}", tau[j], tau_statics[j]);
+        }
+    }
+}
+
+/// Power balance for the wrapped paths: sum_i f_i ldot_i = -tau . qdot for any motion.
+#[test]
+fn virtual_work_wrapped_paths() {
+    let m = model();
+    let forces: [f64; N_MUSCLES] = std::array::from_fn(|i| 5.0 + 3.0 * i as f64);
+    for q in POSES {
+        let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), true);
+        let qd = [0.2, 0.7, -1.1];
+        let v = g.lengthening_velocities(&qd);
+        let tau = g.joint_torques(&forces);
+        let muscle_power: f64 = (0..N_MUSCLES).map(|i| forces[i] * v[i]).sum();
+        let joint_power: f64 = (0..3).map(|j| tau[j] * qd[j]).sum();
+        assert!((muscle_power + joint_power).abs() < 1e-12);
+    }
+}
+
+/// model-notes: with the straight lines of Table 1, the triceps heads become elbow
+/// flexors inside the steering range; the elbow wrap keeps them extensors. The table
+/// printed here is the sign of every moment arm over +-40 deg of wheel angle.
+#[test]
+fn moment_arm_signs_over_the_steering_range() {
+    let m = model();
+    let grip = m.wheel.grip_rad;
+    let tri = [m.muscles.index_of("TRIlong").unwrap(), m.muscles.index_of("TRImed").unwrap()];
+    for wrap in [false, true] {
+        let table = handwheel::edges::tables::moment_arm_sign_table(&m, grip, wrap, 40.0, 10.0).unwrap();
+        println!("elbow wrap {wrap}:\n{table}");
+        let mut flexor_somewhere = false;
+        for k in -4..=4 {
+            let theta = (k as f64 * 10.0).to_radians();
+            let frames = ChainKinematics::new(&m, grip, theta, 0.0).unwrap().frames;
+            let g = MuscleGeometry::new(&m.muscles, &frames, wrap);
+            for &i in &tri {
+                flexor_somewhere |= g.moment_arms[2][i] > 0.0;
+                if wrap {
+                    // An extensor, with about the cylinder's radius as moment arm.
+                    let r = -g.moment_arms[2][i];
+                    assert!(r > 0.5 * m.muscles.elbow_wrap_radius_m && r < 1.01 * m.muscles.elbow_wrap_radius_m, "{r}");
+                }
+            }
+        }
+        assert_eq!(flexor_somewhere, !wrap, "triceps turn flexor with straight lines only");
+    }
+}
