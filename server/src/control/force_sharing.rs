@@ -9,12 +9,19 @@
 //!
 //! Solved in activations `a = f / Fmax` and scaled reserves `rho = tau_res / optimal`, so
 //! the Hessian is the identity: `min 1/2 |[a; rho]|^2` (the same minimiser).
+//!
+//! When the reserves do work, their cost dwarfs the muscles' (by ~1e9) and the muscle
+//! split is only as good as the solver's relative tolerance. A second solve on what the
+//! first left, `T - tau_res`, fixes that: its shortfall is tiny, so it is well scaled, and
+//! the result is lexicographic: the least reserve first, then the least muscle effort.
 
 use super::qp::{DenseQp, QpFailure};
 use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
 use crate::model::N_JOINTS;
 
 const N_VARS: usize = N_MUSCLES + N_JOINTS;
+/// Reserves above this (N m) trigger the second, well-scaled solve.
+const REFINE_ABOVE_NM: f64 = 1e-6;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceSharingConfig {
@@ -72,9 +79,20 @@ impl ForceSharing {
             }
             self.qp.set_b(j, tau[j]);
         }
-        let (x, z) = self.qp.solve()?;
+        let r_opt = self.config.reserve_optimal_torque_nm;
+        let (x, _) = self.qp.solve()?;
+        let mut reserve_nm: [f64; N_JOINTS] = std::array::from_fn(|j| x[N_MUSCLES + j] * r_opt);
+        if reserve_nm.iter().any(|r| r.abs() > REFINE_ABOVE_NM) {
+            for (j, r) in reserve_nm.iter().enumerate() {
+                self.qp.set_b(j, tau[j] - r);
+            }
+            let (x2, _) = self.qp.solve()?;
+            for (j, r) in reserve_nm.iter_mut().enumerate() {
+                *r += x2[N_MUSCLES + j] * r_opt;
+            }
+        }
+        let (x, z) = self.qp.last_solution();
         let forces_n = std::array::from_fn(|i| x[i].clamp(0.0, 1.0) * self.config.fmax_n[i]);
-        let reserve_nm = std::array::from_fn(|j| x[N_MUSCLES + j] * self.config.reserve_optimal_torque_nm);
         Ok(ForceShare {
             forces_n,
             reserve_nm,

@@ -81,6 +81,11 @@ impl DenseQp {
             verbose: false,
             presolve_enable: false,
             input_sparse_dropzeros: false,
+            // Tighter than the defaults (1e-8): reserve actuators make objectives of 1e9
+            // beside muscle costs of order 1, and both must come out right.
+            tol_gap_abs: 1e-10,
+            tol_gap_rel: 1e-10,
+            tol_feas: 1e-10,
             ..DefaultSettings::default()
         };
         let mut cones = Vec::new();
@@ -132,6 +137,11 @@ impl DenseQp {
 
     pub fn set_b(&mut self, row: usize, value: f64) {
         self.b[row] = value;
+    }
+
+    /// The primal solution and multipliers of the last successful solve.
+    pub fn last_solution(&self) -> (&[f64], &[f64]) {
+        (&self.solver.solution.x, &self.solver.solution.z)
     }
 
     /// Solve with the data set so far. On success returns the primal solution `x` and the
