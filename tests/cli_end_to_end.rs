@@ -1,0 +1,188 @@
+//! End to end: the real `handwheel` binary writes the files of design.md, refuses bad
+//! input naming the option and its range, and reports a numerical failure with its time
+//! while keeping the finite rows already computed.
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_handwheel"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("handwheel-e2e-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+const MUSCLES: [&str; 14] = [
+    "CORB", "DELT", "LAT", "PECM", "SUPSP", "INFRA", "TRA", "BICshort", "BIClong", "TRIlong", "TRImed",
+    "ANC", "BRA", "BRD",
+];
+
+#[test]
+fn run_writes_summary_and_timeseries() {
+    let out = scratch("run");
+    let status = bin()
+        .args(["run", "--duration", "2", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let mut expected = vec![
+        "t",
+        "y_des",
+        "y",
+        "theta_sw_des",
+        "theta_sw",
+        "q_shoulder_z",
+        "q_shoulder_y",
+        "q_elbow",
+        "tau_elbow",
+        "tau_shoulder_z",
+        "tau_shoulder_y",
+        "wrist_fx",
+        "wrist_fy",
+        "wrist_fz",
+    ];
+    let forces: Vec<String> = MUSCLES.iter().map(|m| format!("f_{m}")).collect();
+    expected.extend(forces.iter().map(|s| s.as_str()));
+    expected.push("steer_torque");
+    assert_eq!(header, expected);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 200, "one row per 10 ms");
+    assert!(rows
+        .iter()
+        .all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite())));
+    assert!((rows[1][0] - rows[0][0] - 0.01).abs() < 1e-12);
+
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "scenario",
+        "plant",
+        "criterion",
+        "speed_m_s",
+        "duration_s",
+        "steps",
+        "wall_s",
+        "realtime_factor",
+        "rms_lateral_error_m",
+        "max_abs_theta_sw_deg",
+        "peak_tau_nm",
+        "peak_wrist_force_n",
+        "peak_muscle_force_n",
+        "reserve_frames",
+    ] {
+        assert!(summary.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(summary["steps"], 200);
+    assert_eq!(summary["scenario"], "lane-change");
+    let peaks = summary["peak_muscle_force_n"].as_object().unwrap();
+    assert_eq!(
+        peaks.keys().map(|k| k.as_str()).collect::<Vec<_>>(),
+        MUSCLES.to_vec()
+    );
+    for (j, col) in [("elbow", 8), ("shoulder_z", 9), ("shoulder_y", 10)] {
+        let from_csv = rows.iter().map(|r| r[col].abs()).fold(0.0, f64::max);
+        let reported = summary["peak_tau_nm"][j].as_f64().unwrap();
+        assert!(
+            (from_csv - reported).abs() <= 1e-12 * reported.max(1.0),
+            "{j}: {from_csv} vs {reported}"
+        );
+    }
+    // No temporary files are left behind.
+    assert!(std::fs::read_dir(&out).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .ends_with(".tmp")));
+}
+
+fn refused(args: &[&str], needle: &[&str]) {
+    let out = scratch("bad");
+    let o = bin()
+        .args(["run", "--out"])
+        .arg(&out)
+        .args(args)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{args:?}: {stderr}");
+    for n in needle {
+        assert!(stderr.contains(n), "{args:?}: `{n}` not in: {stderr}");
+    }
+    assert!(
+        !out.join("summary.json").exists(),
+        "nothing is written for bad input"
+    );
+}
+
+#[test]
+fn bad_values_name_the_option_and_its_range() {
+    refused(&["--speed", "100"], &["--speed", "[2, 40]", "m/s"]);
+    refused(&["--speed", "NaN"], &["--speed", "finite"]);
+    refused(&["--grip-deg", "-5"], &["--grip-deg", "[0, 180]"]);
+    refused(&["--kp", "1000"], &["--kp", "N/mm"]);
+    refused(&["--mpc-apply-moves", "3"], &["--mpc-apply-moves", "[1, 2]"]);
+    refused(&["--criterion", "effort"], &["--criterion", "reaction, torque"]);
+    refused(&["--scenario", "slalom"], &["--scenario", "lane-change, sine"]);
+    refused(&["--plant", "truck"], &["--plant", "internal"]);
+    refused(&["--duration", "0"], &["--duration", "[0.1, 120]"]);
+}
+
+#[test]
+fn params_file_is_read_and_unknown_fields_refused() {
+    let dir = scratch("params");
+    let good = dir.join("good.json");
+    std::fs::write(
+        &good,
+        r#"{"criterion": "torque", "duration_s": 1.0, "grip_deg": 60}"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let status = bin()
+        .args(["run", "--params"])
+        .arg(&good)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["criterion"], "torque");
+    assert_eq!(summary["steps"], 100);
+
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, r#"{"gripp_deg": 60}"#).unwrap();
+    let bad_str = bad.to_string_lossy().to_string();
+    refused(&["--params", &bad_str], &["--params", "gripp_deg"]);
+}
+
+#[test]
+fn numerical_failure_keeps_finite_rows_and_says_when() {
+    let out = scratch("fail");
+    let o = bin()
+        .args(["run", "--grip-deg", "180", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("numerical failure at t ="), "{stderr}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert!(summary["failure"].as_str().unwrap().contains("reach"));
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert!(csv.lines().count() > 1);
+    assert!(!csv.to_lowercase().contains("nan") && !csv.contains("inf"));
+}

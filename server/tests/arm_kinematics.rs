@@ -1,6 +1,8 @@
 //! Arm kinematics: closed-form inverse kinematics lands the wrist on the grip point, the
 //! physiological branch is taken, and the Jacobians match central differences.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
+
 use handwheel::model::closed_chain::ChainKinematics;
 use handwheel::model::kinematics::{inverse_kinematics, ArmFrames};
 use handwheel::model::Model;
@@ -20,14 +22,18 @@ fn wrist_lands_on_the_grip_point_over_plus_minus_90_deg() {
         for k in -180..=180 {
             let theta = (k as f64 * 0.5).to_radians();
             let p = m.wheel.grip_point(grip.to_radians(), theta).position;
-            let q = inverse_kinematics(&m.arm, p).unwrap_or_else(|e| panic!("grip {grip}, theta {theta}: {e}"));
+            let q =
+                inverse_kinematics(&m.arm, p).unwrap_or_else(|e| panic!("grip {grip}, theta {theta}: {e}"));
             let frames = ArmFrames::new(&m.arm, q);
             worst = worst.max((frames.wrist - p).norm());
             // Physiological branch: the elbow flexed, below the shoulder-wrist line.
             assert!(q[2] > 0.0 && q[2] < std::f64::consts::PI, "elbow {q:?}");
             let line = p.normalize();
             let off_line = frames.elbow - line * frames.elbow.dot(&line);
-            assert!(off_line.z < 0.0, "elbow below the shoulder-wrist line at grip {grip}, theta {theta}");
+            assert!(
+                off_line.z < 0.0,
+                "elbow below the shoulder-wrist line at grip {grip}, theta {theta}"
+            );
         }
     }
     assert!(worst < 1e-9, "worst wrist miss {worst:e} m");
@@ -73,8 +79,16 @@ fn joint_rates_and_accelerations_match_differences_of_the_inverse_kinematics() {
         for j in 0..3 {
             let g_fd = (qp[j] - qm[j]) / (2.0 * h);
             let h_fd = (qp[j] - 2.0 * q0[j] + qm[j]) / (h * h);
-            assert!((state.g[j] - g_fd).abs() < 1e-7, "dq/dtheta[{j}] at {theta_deg}: {} vs {g_fd}", state.g[j]);
-            assert!((state.h[j] - h_fd).abs() < 1e-4, "d2q/dtheta2[{j}] at {theta_deg}: {} vs {h_fd}", state.h[j]);
+            assert!(
+                (state.g[j] - g_fd).abs() < 1e-7,
+                "dq/dtheta[{j}] at {theta_deg}: {} vs {g_fd}",
+                state.g[j]
+            );
+            assert!(
+                (state.h[j] - h_fd).abs() < 1e-4,
+                "d2q/dtheta2[{j}] at {theta_deg}: {} vs {h_fd}",
+                state.h[j]
+            );
             assert!((state.qd[j] - 0.7 * state.g[j]).abs() < 1e-15);
         }
     }

@@ -1,6 +1,8 @@
 //! Dynamics of arm + hand + wheel: the mass matrix is the kinetic energy's, an unforced,
 //! undamped closed chain conserves energy, and inverse then forward dynamics round-trips.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
+
 use handwheel::math::Vec3;
 use handwheel::model::arm_dynamics::{kinetic_energy, mass_matrix};
 use handwheel::model::closed_chain::ChainState;
@@ -23,7 +25,11 @@ fn mass_matrix_is_symmetric_positive_definite_and_gives_the_kinetic_energy() {
         let qd = [0.7, -1.3, 2.1];
         let v = Vec3::from(qd);
         let ke = kinetic_energy(&m.arm, &frames, &qd);
-        assert!((0.5 * v.dot(&(mm * v)) - ke).abs() < 1e-14, "{} vs {ke}", 0.5 * v.dot(&(mm * v)));
+        assert!(
+            (0.5 * v.dot(&(mm * v)) - ke).abs() < 1e-14,
+            "{} vs {ke}",
+            0.5 * v.dot(&(mm * v))
+        );
     }
 }
 
@@ -67,8 +73,15 @@ fn unforced_undamped_chain_conserves_energy() {
     }
     // It really swings, through the equilibrium and back.
     assert!(min_theta < theta_eq - 20f64.to_radians() && max_theta > theta_eq + 20f64.to_radians());
-    println!("equilibrium {:.2} deg, max kinetic energy {max_ke:.4} J, max drift {max_drift:.3e} J", theta_eq.to_degrees());
-    assert!(max_drift / max_ke < 1e-6, "relative drift {:e}", max_drift / max_ke);
+    println!(
+        "equilibrium {:.2} deg, max kinetic energy {max_ke:.4} J, max drift {max_drift:.3e} J",
+        theta_eq.to_degrees()
+    );
+    assert!(
+        max_drift / max_ke < 1e-6,
+        "relative drift {:e}",
+        max_drift / max_ke
+    );
 }
 
 /// Kinetic energy from the reduced model equals the bodies' (the closed chain's
@@ -77,7 +90,8 @@ fn unforced_undamped_chain_conserves_energy() {
 fn effective_inertia_gives_the_bodies_kinetic_energy() {
     let m = model();
     let s = ChainState::new(&m, m.wheel.grip_rad, 0.2, 1.5).unwrap();
-    let bodies = kinetic_energy(&m.arm, &s.frames, &s.qd) + 0.5 * m.wheel.inertia_with_hand_kg_m2() * 1.5 * 1.5;
+    let bodies =
+        kinetic_energy(&m.arm, &s.frames, &s.qd) + 0.5 * m.wheel.inertia_with_hand_kg_m2() * 1.5 * 1.5;
     assert!((0.5 * s.m_eff * 1.5 * 1.5 - bodies).abs() < 1e-14);
 }
 
@@ -102,7 +116,8 @@ fn inverse_then_forward_dynamics_round_trips() {
         }
         // And the arm's Newton-Euler inverse dynamics agrees with the reduced model.
         let qdd: [f64; 3] = s.qdd(thdd).into();
-        let direct = handwheel::model::arm_dynamics::inverse_dynamics(&m.arm, &s.frames, &s.qd, &qdd, &f, true);
+        let direct =
+            handwheel::model::arm_dynamics::inverse_dynamics(&m.arm, &s.frames, &s.qd, &qdd, &f, true);
         for j in 0..3 {
             assert!((direct[j] - tau[j]).abs() < 1e-12);
         }

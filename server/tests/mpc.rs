@@ -2,6 +2,8 @@
 //! prediction matrices and the closed-form optimum, each checked against an independent
 //! computation.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
+
 use handwheel::control::mpc::prediction_matrices;
 use handwheel::control::{Mpc, MpcConfig};
 use handwheel::model::bicycle::Vec4;
@@ -57,7 +59,11 @@ fn corrected_bicycle_is_stable_and_understeers_like_table_4() {
     let u = m.bicycle.speed_m_s;
     let l = m.bicycle.lf_m + m.bicycle.lr_m;
     let expected = u / (l + m.bicycle.understeer_gradient_rad_per_m_s2() * u * u);
-    assert!((x[1] - expected).abs() / expected < 1e-9, "yaw rate {} vs {expected}", x[1]);
+    assert!(
+        (x[1] - expected).abs() / expected < 1e-9,
+        "yaw rate {} vs {expected}",
+        x[1]
+    );
 }
 
 #[test]
@@ -67,7 +73,11 @@ fn zero_order_hold_matches_fine_integration() {
     let x0 = Vec4::new(0.3, -0.1, 0.5, 0.02);
     let exact = ad * x0 + bd * 0.2;
     let fine = simulate(&m, x0, 0.2, 0.01);
-    assert!((exact - fine).abs().max() < 1e-12, "{}", (exact - fine).abs().max());
+    assert!(
+        (exact - fine).abs().max() < 1e-12,
+        "{}",
+        (exact - fine).abs().max()
+    );
 }
 
 /// Build the prediction by simulating the continuous model move by move, solve the same
@@ -119,7 +129,12 @@ fn mpc_moves_equal_an_independent_least_squares_solution() {
     let moves = mpc.solve(&[x0[0], x0[1], x0[2], x0[3]]).to_vec();
     for k in 0..nc {
         let err = (moves[k] - reference[k]).abs();
-        assert!(err < 1e-8 * reference[k].abs().max(1.0), "move {k}: {} vs {}", moves[k], reference[k]);
+        assert!(
+            err < 1e-8 * reference[k].abs().max(1.0),
+            "move {k}: {} vs {}",
+            moves[k],
+            reference[k]
+        );
     }
     // The MPC's own prediction matrices agree with the simulated ones.
     let (phi, g) = prediction_matrices(&m.bicycle, &cfg);

@@ -3,6 +3,8 @@
 //! forces applied at their attachment points), and the sign table over the steering
 //! range shows what model-notes warns of.
 
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
+
 use handwheel::math::Vec3;
 use handwheel::model::closed_chain::ChainKinematics;
 use handwheel::model::kinematics::ArmFrames;
@@ -13,7 +15,12 @@ fn model() -> Model {
     Model::paper().expect("the embedded model data parse")
 }
 
-const POSES: [[f64; 3]; 4] = [[0.02, 0.30, 1.43], [0.17, 0.17, 1.14], [0.13, 0.60, 1.46], [-0.2, 0.4, 0.3]];
+const POSES: [[f64; 3]; 4] = [
+    [0.02, 0.30, 1.43],
+    [0.17, 0.17, 1.14],
+    [0.13, 0.60, 1.46],
+    [-0.2, 0.4, 0.3],
+];
 
 #[test]
 fn moment_arms_are_minus_length_derivatives() {
@@ -31,7 +38,12 @@ fn moment_arms_are_minus_length_derivatives() {
                 for i in 0..N_MUSCLES {
                     let fd = -(lp[i] - lm[i]) / (2.0 * h);
                     let err = (fd - g.moment_arms[j][i]).abs();
-                    assert!(err < 1e-8, "wrap {wrap}, {} about joint {j} at {q:?}: {} vs {fd}", m.muscles.muscles[i].name, g.moment_arms[j][i]);
+                    assert!(
+                        err < 1e-8,
+                        "wrap {wrap}, {} about joint {j} at {q:?}: {} vs {fd}",
+                        m.muscles.muscles[i].name,
+                        g.moment_arms[j][i]
+                    );
                 }
             }
         }
@@ -86,7 +98,12 @@ fn virtual_work_straight_lines() {
             }
         }
         for j in 0..3 {
-            assert!((tau[j] - tau_statics[j]).abs() < 1e-10, "joint {j}: {} vs {}", tau[j], tau_statics[j]);
+            assert!(
+                (tau[j] - tau_statics[j]).abs() < 1e-10,
+                "joint {j}: {} vs {}",
+                tau[j],
+                tau_statics[j]
+            );
         }
     }
 }
@@ -114,7 +131,10 @@ fn virtual_work_wrapped_paths() {
 fn moment_arm_signs_over_the_steering_range() {
     let m = model();
     let grip = m.wheel.grip_rad;
-    let tri = [m.muscles.index_of("TRIlong").unwrap(), m.muscles.index_of("TRImed").unwrap()];
+    let tri = [
+        m.muscles.index_of("TRIlong").unwrap(),
+        m.muscles.index_of("TRImed").unwrap(),
+    ];
     for wrap in [false, true] {
         let table = handwheel::edges::tables::moment_arm_sign_table(&m, grip, wrap, 40.0, 10.0).unwrap();
         println!("elbow wrap {wrap}:\n{table}");
@@ -128,10 +148,16 @@ fn moment_arm_signs_over_the_steering_range() {
                 if wrap {
                     // An extensor, with about the cylinder's radius as moment arm.
                     let r = -g.moment_arms[2][i];
-                    assert!(r > 0.5 * m.muscles.elbow_wrap_radius_m && r < 1.01 * m.muscles.elbow_wrap_radius_m, "{r}");
+                    assert!(
+                        r > 0.5 * m.muscles.elbow_wrap_radius_m && r < 1.01 * m.muscles.elbow_wrap_radius_m,
+                        "{r}"
+                    );
                 }
             }
         }
-        assert_eq!(flexor_somewhere, !wrap, "triceps turn flexor with straight lines only");
+        assert_eq!(
+            flexor_somewhere, !wrap,
+            "triceps turn flexor with straight lines only"
+        );
     }
 }

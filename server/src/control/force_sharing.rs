@@ -48,13 +48,16 @@ pub struct ForceSharing {
 
 impl ForceSharing {
     pub fn new(config: ForceSharingConfig) -> Self {
-        let mut qp = DenseQp::new(N_VARS, N_JOINTS, 2 * N_MUSCLES);
-        // P = I, c = 0 (DenseQp starts there); bounds 0 <= a <= 1.
-        for row in 0..N_JOINTS + 2 * N_MUSCLES {
-            for col in 0..N_VARS {
-                qp.set_a(row, col, 0.0);
+        // P = I (diagonal), c = 0; rows: R Fmax a + r_opt rho = T (dense in a), then the
+        // bounds -a <= 0 and a <= 1 (one entry each).
+        let a_pattern = |row: usize, col: usize| {
+            if row < N_JOINTS {
+                col < N_MUSCLES || col == N_MUSCLES + row
+            } else {
+                col == (row - N_JOINTS) % N_MUSCLES
             }
-        }
+        };
+        let mut qp = DenseQp::with_pattern(N_VARS, N_JOINTS, 2 * N_MUSCLES, |_, _| false, a_pattern);
         for i in 0..N_MUSCLES {
             qp.set_a(N_JOINTS + i, i, -1.0);
             qp.set_b(N_JOINTS + i, 0.0);
@@ -72,12 +75,16 @@ impl ForceSharing {
     }
 
     /// Share the joint torques `tau` (N m) among the muscles at the pose of `geometry`.
-    pub fn solve(&mut self, geometry: &MuscleGeometry, tau: &[f64; N_JOINTS]) -> Result<ForceShare, QpFailure> {
-        for j in 0..N_JOINTS {
-            for i in 0..N_MUSCLES {
-                self.qp.set_a(j, i, geometry.moment_arms[j][i] * self.config.fmax_n[i]);
+    pub fn solve(
+        &mut self,
+        geometry: &MuscleGeometry,
+        tau: &[f64; N_JOINTS],
+    ) -> Result<ForceShare, QpFailure> {
+        for (j, (arms, t)) in geometry.moment_arms.iter().zip(tau).enumerate() {
+            for (i, (r, fmax)) in arms.iter().zip(&self.config.fmax_n).enumerate() {
+                self.qp.set_a(j, i, r * fmax);
             }
-            self.qp.set_b(j, tau[j]);
+            self.qp.set_b(j, *t);
         }
         let r_opt = self.config.reserve_optimal_torque_nm;
         let (x, _) = self.qp.solve()?;

@@ -43,10 +43,16 @@ impl Mpc {
     pub fn new(car: &BicycleParams, config: MpcConfig) -> Result<Self, HandwheelError> {
         let (np, nc) = (config.prediction_horizon, config.control_horizon);
         if nc == 0 || nc > np {
-            return Err(HandwheelError::invalid("control_horizon", format!("must be in [1, {np}]")));
+            return Err(HandwheelError::invalid(
+                "control_horizon",
+                format!("must be in [1, {np}]"),
+            ));
         }
         if !(1..=nc).contains(&config.apply_moves) {
-            return Err(HandwheelError::invalid("mpc_apply_moves", format!("must be in [1, {nc}]")));
+            return Err(HandwheelError::invalid(
+                "mpc_apply_moves",
+                format!("must be in [1, {nc}]"),
+            ));
         }
         let (phi, gamma) = prediction_matrices(car, &config);
         let h = gamma.transpose() * &gamma * config.q + DMatrix::identity(nc, nc) * config.r;

@@ -1,24 +1,23 @@
 //! The one small interface behind which the quadratic programmes are solved: a convex QP
-//! with dense, fixed-pattern data, solved by `clarabel` (interior point). The solver is
+//! with small, fixed-pattern data, solved by `clarabel` (interior point). The solver is
 //! built once per problem shape and its data overwritten in place at every solve.
 //!
 //! `min 1/2 x^T P x + c^T x  s.t.  A_eq x = b_eq,  A_in x <= b_in`.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
-/// A dense QP of fixed size, P given by its upper triangle.
+/// A QP of fixed size and sparsity pattern, P given by its upper triangle.
 pub struct DenseQp {
     n: usize,
-    n_eq: usize,
-    n_in: usize,
+    m: usize,
     solver: DefaultSolver<f64>,
-    /// Nonzeros of P's upper triangle, column-major (column j holds rows 0..=j).
+    /// Nonzeros of P's upper triangle and of A = [A_eq; A_in], column-major.
     p_values: Vec<f64>,
-    /// Nonzeros of A = [A_eq; A_in], column-major.
     a_values: Vec<f64>,
+    /// Position in the value arrays of entry (row, col), or usize::MAX off the pattern.
+    p_index: Vec<usize>,
+    a_index: Vec<usize>,
     c: Vec<f64>,
     b: Vec<f64>,
 }
@@ -41,40 +40,56 @@ impl std::fmt::Display for QpFailure {
     }
 }
 
-fn dense_upper_csc(n: usize, values: &[f64]) -> CscMatrix<f64> {
-    let mut colptr = Vec::with_capacity(n + 1);
+/// CSC matrix of `rows x cols` with the entries where `keep(row, col)`, valued
+/// `value(row, col)`, and the index of each kept entry.
+fn pattern_csc(
+    rows: usize,
+    cols: usize,
+    keep: impl Fn(usize, usize) -> bool,
+    value: impl Fn(usize, usize) -> f64,
+) -> (CscMatrix<f64>, Vec<usize>) {
+    let mut colptr = Vec::with_capacity(cols + 1);
     let mut rowval = Vec::new();
+    let mut nzval = Vec::new();
+    let mut index = vec![usize::MAX; rows * cols];
     colptr.push(0);
-    for j in 0..n {
-        for i in 0..=j {
-            rowval.push(i);
+    for j in 0..cols {
+        for i in 0..rows {
+            if keep(i, j) {
+                index[j * rows + i] = rowval.len();
+                rowval.push(i);
+                nzval.push(value(i, j));
+            }
         }
         colptr.push(rowval.len());
     }
-    CscMatrix::new(n, n, colptr, rowval, values.to_vec())
-}
-
-fn dense_csc(m: usize, n: usize, values: &[f64]) -> CscMatrix<f64> {
-    let colptr = (0..=n).map(|j| j * m).collect();
-    let rowval = (0..n).flat_map(|_| 0..m).collect();
-    CscMatrix::new(m, n, colptr, rowval, values.to_vec())
+    (CscMatrix::new(rows, cols, colptr, rowval, nzval), index)
 }
 
 impl DenseQp {
-    /// A QP with `n` variables, `n_eq` equalities and `n_in` inequalities, initialised
-    /// with a positive-definite placeholder (every entry of P's and A's pattern is kept,
-    /// so later data fit it).
+    /// A QP with `n` variables, `n_eq` equalities and `n_in` inequalities, all entries of
+    /// P's upper triangle and of A in the pattern.
     pub fn new(n: usize, n_eq: usize, n_in: usize) -> Self {
+        Self::with_pattern(n, n_eq, n_in, |i, j| i <= j, |_, _| true)
+    }
+
+    /// A QP whose P (upper triangle) and A = [A_eq; A_in] hold entries only where the
+    /// patterns say; it starts with P = I on its diagonal, A = 1 on its pattern, c = 0, b = 1.
+    pub fn with_pattern(
+        n: usize,
+        n_eq: usize,
+        n_in: usize,
+        p_pattern: impl Fn(usize, usize) -> bool,
+        a_pattern: impl Fn(usize, usize) -> bool,
+    ) -> Self {
         let m = n_eq + n_in;
-        let mut p_values = vec![0.0; n * (n + 1) / 2];
-        let mut k = 0;
-        for j in 0..n {
-            for i in 0..=j {
-                p_values[k] = if i == j { 1.0 } else { 0.0 };
-                k += 1;
-            }
-        }
-        let a_values = vec![1.0; m * n];
+        let (p, p_index) = pattern_csc(
+            n,
+            n,
+            |i, j| i == j || (i < j && p_pattern(i, j)),
+            |i, j| if i == j { 1.0 } else { 0.0 },
+        );
+        let (a, a_index) = pattern_csc(m, n, a_pattern, |_, _| 1.0);
         let c = vec![0.0; n];
         let b = vec![1.0; m];
         let settings = DefaultSettings {
@@ -95,22 +110,16 @@ impl DenseQp {
         if n_in > 0 {
             cones.push(SupportedConeT::NonnegativeConeT(n_in));
         }
-        let solver = DefaultSolver::new(
-            &dense_upper_csc(n, &p_values),
-            &c,
-            &dense_csc(m, n, &a_values),
-            &b,
-            &cones,
-            settings,
-        )
-        .expect("a dense QP of consistent dimensions");
+        let solver =
+            DefaultSolver::new(&p, &c, &a, &b, &cones, settings).expect("a QP of consistent dimensions");
         Self {
             n,
-            n_eq,
-            n_in,
+            m,
+            p_values: p.nzval.clone(),
+            a_values: a.nzval.clone(),
+            p_index,
+            a_index,
             solver,
-            p_values,
-            a_values,
             c,
             b,
         }
@@ -120,19 +129,24 @@ impl DenseQp {
         self.n
     }
 
-    /// Set P's entry (i, j) (and its symmetric twin).
+    /// Set P's entry (i, j) (and its symmetric twin). Panics off the pattern.
     pub fn set_p(&mut self, i: usize, j: usize, value: f64) {
         let (r, c) = if i <= j { (i, j) } else { (j, i) };
-        self.p_values[c * (c + 1) / 2 + r] = value;
+        let k = self.p_index[c * self.n + r];
+        assert!(k != usize::MAX, "P({r}, {c}) is not in the pattern");
+        self.p_values[k] = value;
     }
 
     pub fn set_c(&mut self, i: usize, value: f64) {
         self.c[i] = value;
     }
 
-    /// Row `row` of the stacked constraints (equalities first, then inequalities).
+    /// Entry (row, col) of the stacked constraints (equalities first, then
+    /// inequalities). Panics off the pattern.
     pub fn set_a(&mut self, row: usize, col: usize, value: f64) {
-        self.a_values[col * (self.n_eq + self.n_in) + row] = value;
+        let k = self.a_index[col * self.m + row];
+        assert!(k != usize::MAX, "A({row}, {col}) is not in the pattern");
+        self.a_values[k] = value;
     }
 
     pub fn set_b(&mut self, row: usize, value: f64) {
@@ -158,9 +172,7 @@ impl DenseQp {
             SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
                 Err(QpFailure::Infeasible)
             }
-            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => {
-                Err(QpFailure::Unbounded)
-            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => Err(QpFailure::Unbounded),
             _ => Err(QpFailure::NotConverged),
         }
     }

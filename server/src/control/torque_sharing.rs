@@ -80,13 +80,17 @@ pub struct TorqueSharing {
 
 impl TorqueSharing {
     pub fn new(config: TorqueSharingConfig) -> Self {
-        let mut qp = DenseQp::new(N_JOINTS, 0, 2 * N_JOINTS);
+        // |T_j| <= limit_j as T_j <= limit_j and -T_j <= limit_j.
+        let mut qp = DenseQp::with_pattern(
+            N_JOINTS,
+            0,
+            2 * N_JOINTS,
+            |_, _| true,
+            |row, col| row % N_JOINTS == col,
+        );
         for j in 0..N_JOINTS {
-            for col in 0..N_JOINTS {
-                let v = if col == j { 1.0 } else { 0.0 };
-                qp.set_a(j, col, v);
-                qp.set_a(N_JOINTS + j, col, -v);
-            }
+            qp.set_a(j, j, 1.0);
+            qp.set_a(N_JOINTS + j, j, -1.0);
             qp.set_b(j, config.torque_limits_nm[j]);
             qp.set_b(N_JOINTS + j, config.torque_limits_nm[j]);
         }

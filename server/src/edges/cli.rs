@@ -12,15 +12,22 @@ use crate::sim::{run, ParamsPatch, RunOutput, RunParams};
 use crate::HandwheelError;
 
 #[derive(Debug, Parser)]
-#[command(name = "handwheel", version, about = "Musculoskeletal driver model: arm, muscles, MPC, steering")]
+#[command(
+    name = "handwheel",
+    version,
+    about = "Musculoskeletal driver model: arm, muscles, MPC, steering"
+)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Command,
 }
 
+// Parsed once per process: the size of the `Run` variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run one simulation and write summary.json and timeseries.csv to --out.
+    #[command(allow_negative_numbers = true)]
     Run {
         #[command(flatten)]
         options: RunOptions,
@@ -34,7 +41,7 @@ pub enum Command {
     /// of wheel angle, as a markdown table.
     MomentArms {
         /// Grip angle (deg); default: the model's.
-        #[arg(long = "grip-deg")]
+        #[arg(long = "grip-deg", allow_negative_numbers = true)]
         grip_deg: Option<f64>,
         /// With the optional elbow wrap.
         #[arg(long = "elbow-wrap")]
@@ -110,6 +117,7 @@ pub fn option_for_field(field: &str) -> &str {
         "kd" => "--kd",
         "mpc_apply_moves" => "--mpc-apply-moves",
         "elbow_wrap" => "--elbow-wrap",
+        "params" => "--params",
         other => other,
     }
 }
@@ -119,8 +127,9 @@ impl RunOptions {
     pub fn to_params(&self, model: &Model) -> Result<RunParams, HandwheelError> {
         let mut patch = match &self.params {
             Some(path) => {
-                let text = std::fs::read_to_string(path)
-                    .map_err(|e| HandwheelError::invalid("params", format!("cannot read {}: {e}", path.display())))?;
+                let text = std::fs::read_to_string(path).map_err(|e| {
+                    HandwheelError::invalid("params", format!("cannot read {}: {e}", path.display()))
+                })?;
                 serde_json::from_str::<ParamsPatch>(&text)
                     .map_err(|e| HandwheelError::invalid("params", format!("{}: {e}", path.display())))?
             }
@@ -206,7 +215,13 @@ pub fn main_with(cli: Cli) -> ExitCode {
         }
         Command::MomentArms { grip_deg, elbow_wrap } => {
             let grip = match grip_deg {
-                Some(g) => match RunParams::from_patch(&model, &ParamsPatch { grip_deg: Some(g), ..Default::default() }) {
+                Some(g) => match RunParams::from_patch(
+                    &model,
+                    &ParamsPatch {
+                        grip_deg: Some(g),
+                        ..Default::default()
+                    },
+                ) {
                     Ok(p) => p.grip_rad(),
                     Err(e) => {
                         report_error(&e);

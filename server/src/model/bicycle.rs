@@ -90,12 +90,19 @@ pub fn zoh(a: &Mat4, b: &Vec4, dt: f64) -> (Mat4, Vec4) {
     m.fixed_view_mut::<4, 4>(0, 0).copy_from(&(a * dt));
     m.fixed_view_mut::<4, 1>(0, 4).copy_from(&(b * dt));
     let e = expm5(&m);
-    (e.fixed_view::<4, 4>(0, 0).into(), e.fixed_view::<4, 1>(0, 4).into())
+    (
+        e.fixed_view::<4, 4>(0, 0).into(),
+        e.fixed_view::<4, 1>(0, 4).into(),
+    )
 }
 
 fn expm5(m: &SMatrix<f64, 5, 5>) -> SMatrix<f64, 5, 5> {
     let norm = m.abs().row_sum().max();
-    let squarings = if norm > 0.5 { (norm / 0.5).log2().ceil() as i32 } else { 0 };
+    let squarings = if norm > 0.5 {
+        (norm / 0.5).log2().ceil() as i32
+    } else {
+        0
+    };
     let scaled = m / 2f64.powi(squarings);
     let mut term = SMatrix::<f64, 5, 5>::identity();
     let mut sum = term;

@@ -59,7 +59,9 @@ impl std::fmt::Display for ChainFailure {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             ChainFailure::Unreachable(e) => e.fmt(f),
-            ChainFailure::SingularJacobian => write!(f, "the arm is fully stretched (singular wrist Jacobian)"),
+            ChainFailure::SingularJacobian => {
+                write!(f, "the arm is fully stretched (singular wrist Jacobian)")
+            }
         }
     }
 }
@@ -163,10 +165,17 @@ impl ChainState {
 
     /// The wheel's own equation: the torque on wheel + hand that the wrist force leaves,
     /// `I_w thetadd - (T_ext - m_hand g p'_z - p'.F)`; zero for a consistent motion.
-    pub fn wheel_residual_nm(&self, model: &Model, theta_ddot: f64, wrist_force: &Vec3, external_torque_nm: f64) -> f64 {
+    pub fn wheel_residual_nm(
+        &self,
+        model: &Model,
+        theta_ddot: f64,
+        wrist_force: &Vec3,
+        external_torque_nm: f64,
+    ) -> f64 {
         let w = &model.wheel;
         w.inertia_with_hand_kg_m2() * theta_ddot
-            - (external_torque_nm - w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.tangent.z
+            - (external_torque_nm
+                - w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.tangent.z
                 - self.grip.tangent.dot(wrist_force))
     }
 

@@ -50,14 +50,11 @@ impl Model {
     /// The model of the paper, from the embedded asset files.
     pub fn paper() -> Result<Self, HandwheelError> {
         let arm_file: assets::ArmFile = assets::parse("arm.toml", assets::ARM_TOML)?;
-        let muscles_file: assets::MusclesFile =
-            assets::parse("muscles.toml", assets::MUSCLES_TOML)?;
+        let muscles_file: assets::MusclesFile = assets::parse("muscles.toml", assets::MUSCLES_TOML)?;
         let wheel_file: assets::WheelFile = assets::parse("wheel.toml", assets::WHEEL_TOML)?;
-        let bicycle_file: assets::BicycleFile =
-            assets::parse("bicycle.toml", assets::BICYCLE_TOML)?;
+        let bicycle_file: assets::BicycleFile = assets::parse("bicycle.toml", assets::BICYCLE_TOML)?;
         let control: assets::ControlFile = assets::parse("control.toml", assets::CONTROL_TOML)?;
-        let manoeuvres: assets::ManoeuvresFile =
-            assets::parse("manoeuvres.toml", assets::MANOEUVRES_TOML)?;
+        let manoeuvres: assets::ManoeuvresFile = assets::parse("manoeuvres.toml", assets::MANOEUVRES_TOML)?;
         let arm = ArmModel::from_file(&arm_file)?;
         Ok(Self {
             muscles: MuscleSet::from_file(&muscles_file, &arm)?,

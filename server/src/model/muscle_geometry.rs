@@ -33,9 +33,7 @@ impl Body {
             "forearm" => Ok(Body::Forearm),
             other => Err(HandwheelError::Asset {
                 file: "muscles.toml".into(),
-                message: format!(
-                    "muscle {muscle}: unknown body `{other}` (torso, humerus, forearm)"
-                ),
+                message: format!("muscle {muscle}: unknown body `{other}` (torso, humerus, forearm)"),
             }),
         }
     }
@@ -95,7 +93,10 @@ impl MuscleSet {
             if m.wraps_elbow && insertion_body != Body::Forearm {
                 return Err(HandwheelError::Asset {
                     file: "muscles.toml".into(),
-                    message: format!("muscle {}: only a muscle inserting on the forearm can wrap the elbow", m.name),
+                    message: format!(
+                        "muscle {}: only a muscle inserting on the forearm can wrap the elbow",
+                        m.name
+                    ),
                 });
             }
             muscles.push(Muscle {
@@ -164,8 +165,8 @@ impl MuscleGeometry {
             } else {
                 straight_path(m, frames)
             };
-            for j in 0..N_JOINTS {
-                moment_arms[j][i] = -path.dl_dq[j];
+            for (row, dl) in moment_arms.iter_mut().zip(&path.dl_dq) {
+                row[i] = -dl;
             }
             paths[i] = path;
         }
@@ -213,11 +214,19 @@ fn straight_path(m: &Muscle, frames: &ArmFrames) -> MusclePath {
     }
 }
 
+/// A 2D path around the elbow circle: its length, the length's gradients with respect to
+/// its two ends, and the tangent points (None for a straight segment).
+struct Path2d {
+    length: f64,
+    grad_a: [f64; 2],
+    grad_b: [f64; 2],
+    tangents: Option<([f64; 2], [f64; 2])>,
+}
+
 /// The shortest path from `a` to `b` (2D, outside a circle of radius `r` at the origin)
-/// that keeps the circle's posterior side (second coordinate < 0) under it. Returns the
-/// 2D length, its gradients with respect to `a` and `b`, and the tangent points
-/// (None when the straight segment already clears the circle on the posterior side).
-fn posterior_wrap_2d(a: [f64; 2], b: [f64; 2], r: f64) -> (f64, [f64; 2], [f64; 2], Option<([f64; 2], [f64; 2])>) {
+/// that keeps the circle's posterior side (second coordinate < 0) under it. The straight
+/// segment is kept when it already clears the circle on the posterior side.
+fn posterior_wrap_2d(a: [f64; 2], b: [f64; 2], r: f64) -> Path2d {
     let sub = |p: [f64; 2], q: [f64; 2]| [p[0] - q[0], p[1] - q[1]];
     let norm = |p: [f64; 2]| p[0].hypot(p[1]);
     let unit = |p: [f64; 2]| {
@@ -231,7 +240,12 @@ fn posterior_wrap_2d(a: [f64; 2], b: [f64; 2], r: f64) -> (f64, [f64; 2], [f64; 
     let c = [a[0] + t * ab[0], a[1] + t * ab[1]];
     if norm(c) >= r && c[1] < 0.0 {
         let u = unit(ab);
-        return (len_ab, [-u[0], -u[1]], u, None);
+        return Path2d {
+            length: len_ab,
+            grad_a: [-u[0], -u[1]],
+            grad_b: u,
+            tangents: None,
+        };
     }
     let (na, nb) = (norm(a), norm(b));
     let alpha_a = a[1].atan2(a[0]);
@@ -255,7 +269,12 @@ fn posterior_wrap_2d(a: [f64; 2], b: [f64; 2], r: f64) -> (f64, [f64; 2], [f64; 
     let (length, theta_in, theta_out) = best.expect("one way round the circle passes its posterior side");
     let t_in = [r * theta_in.cos(), r * theta_in.sin()];
     let t_out = [r * theta_out.cos(), r * theta_out.sin()];
-    (length, unit(sub(a, t_in)), unit(sub(b, t_out)), Some((t_in, t_out)))
+    Path2d {
+        length,
+        grad_a: unit(sub(a, t_in)),
+        grad_b: unit(sub(b, t_out)),
+        tangents: Some((t_in, t_out)),
+    }
 }
 
 /// Path over the elbow cylinder (axis = elbow axis through the elbow centre, fixed in the
@@ -268,7 +287,12 @@ fn wrapped_path(m: &Muscle, frames: &ArmFrames, radius: f64) -> MusclePath {
     let rh_t = frames.humerus.transpose();
     let to_cyl = |p: &Vec3| rh_t * (p - frames.elbow);
     let (a, b) = (to_cyl(&a_w), to_cyl(&b_w));
-    let (l2d, grad_a, grad_b, tangents) = posterior_wrap_2d([a.x, a.z], [b.x, b.z], radius);
+    let Path2d {
+        length: l2d,
+        grad_a,
+        grad_b,
+        tangents,
+    } = posterior_wrap_2d([a.x, a.z], [b.x, b.z], radius);
     let dy = b.y - a.y;
     let length = l2d.hypot(dy);
     // Velocities relative to the humerus (the cylinder's body), in humerus coordinates.

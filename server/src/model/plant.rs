@@ -64,7 +64,11 @@ impl Plant for InternalPlant {
     }
 
     fn advance(&mut self, dt: f64, theta_start: f64, theta_end: f64) {
-        debug_assert!((dt - self.dt).abs() < 1e-12, "InternalPlant is discretised for dt = {}", self.dt);
+        debug_assert!(
+            (dt - self.dt).abs() < 1e-12,
+            "InternalPlant is discretised for dt = {}",
+            self.dt
+        );
         // The wheel angle's mean over the step, held: exact for a linear ramp to O(dt^2).
         let u = 0.5 * (theta_start + theta_end);
         self.state = self.ad * self.state + self.bd * u;

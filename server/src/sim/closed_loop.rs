@@ -1,8 +1,8 @@
 //! The closed loop of paper Fig. 4, one control interval at a time:
 //!
 //! manoeuvre -> MPC (Eq. 1) -> desired wheel angle -> torque sharing on the internal model
-//! (Eq. 3-5) -> joint torques -> force sharing (Eq. 6-8) -> reference muscle forces ->
-//! + stretch reflex (Fig. 5) at every integration stage -> muscle forces -> forward
+//! (Eq. 3-5) -> joint torques -> force sharing (Eq. 6-8) -> reference muscle forces, plus
+//! the stretch reflex (Fig. 5) at every integration stage -> muscle forces -> forward
 //! dynamics of arm + wheel + car (RK4) -> state -> record.
 //!
 //! All model data, solvers and buffers are built in [`Simulation::new`]; a step allocates
@@ -176,7 +176,11 @@ impl<'m> Simulation<'m> {
     fn chain_error(&self, t: f64, theta: f64, e: ChainFailure) -> HandwheelError {
         HandwheelError::numerical(
             t,
-            format!("{e} at wheel angle {:.1} deg (grip {:.0} deg)", theta.to_degrees(), self.params.grip_deg),
+            format!(
+                "{e} at wheel angle {:.1} deg (grip {:.0} deg)",
+                theta.to_degrees(),
+                self.params.grip_deg
+            ),
         )
     }
 
@@ -218,7 +222,8 @@ impl<'m> Simulation<'m> {
     }
 
     fn chain(&self, t: f64, theta: f64, theta_dot: f64) -> Result<ChainState, HandwheelError> {
-        ChainState::new(self.model, self.grip_rad, theta, theta_dot).map_err(|e| self.chain_error(t, theta, e))
+        ChainState::new(self.model, self.grip_rad, theta, theta_dot)
+            .map_err(|e| self.chain_error(t, theta, e))
     }
 
     /// The MPC's command for this interval (re-solving when the applied moves run out).
@@ -237,7 +242,11 @@ impl<'m> Simulation<'m> {
         }
         let command = self.moves[self.next_move];
         self.next_move += 1;
-        self.theta_des_rate = if self.step_index == 0 { 0.0 } else { (command - self.theta_des) / self.control_dt };
+        self.theta_des_rate = if self.step_index == 0 {
+            0.0
+        } else {
+            (command - self.theta_des) / self.control_dt
+        };
         self.theta_des = command;
     }
 
@@ -272,10 +281,15 @@ impl<'m> Simulation<'m> {
                 let tt = t + dt0 + dt;
                 let chain = self.chain(tt, th, thd)?;
                 let drive = self.drive(&chain, dt0 + dt);
-                Ok::<f64, HandwheelError>(chain.theta_ddot(&drive.tau_nm, self.plant.steer_torque_nm(th, thd)))
+                Ok::<f64, HandwheelError>(
+                    chain.theta_ddot(&drive.tau_nm, self.plant.steer_torque_nm(th, thd)),
+                )
             })?;
             if !(theta1.is_finite() && theta_dot1.is_finite()) {
-                return Err(HandwheelError::numerical(t + dt0, "the wheel's motion diverged (non-finite angle)"));
+                return Err(HandwheelError::numerical(
+                    t + dt0,
+                    "the wheel's motion diverged (non-finite angle)",
+                ));
             }
             self.plant.advance(self.integration_dt, theta0, theta1);
             self.theta = theta1;
@@ -297,7 +311,9 @@ impl<'m> Simulation<'m> {
         let pose = self.plant.pose();
         let (mut anti, mut ago) = (0.0, 0.0);
         for j in 0..N_JOINTS {
-            let net: f64 = (0..N_MUSCLES).map(|i| drive.geometry.moment_arms[j][i] * drive.forces_n[i]).sum();
+            let net: f64 = (0..N_MUSCLES)
+                .map(|i| drive.geometry.moment_arms[j][i] * drive.forces_n[i])
+                .sum();
             for i in 0..N_MUSCLES {
                 let c = drive.geometry.moment_arms[j][i] * drive.forces_n[i];
                 if c * net >= 0.0 {

@@ -33,9 +33,17 @@ impl Scenario {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Manoeuvre {
     /// A step of `offset_m` at `start_m`, smoothed by a half cosine over `transition_m`.
-    LaneChange { start_m: f64, transition_m: f64, offset_m: f64 },
+    LaneChange {
+        start_m: f64,
+        transition_m: f64,
+        offset_m: f64,
+    },
     /// `amplitude sin(2 pi (x - start) / wavelength)` after `start_m`.
-    Sine { start_m: f64, wavelength_m: f64, amplitude_m: f64 },
+    Sine {
+        start_m: f64,
+        wavelength_m: f64,
+        amplitude_m: f64,
+    },
 }
 
 impl Manoeuvre {
@@ -57,11 +65,19 @@ impl Manoeuvre {
     /// Desired lateral position (m) at distance `x_m` along the road.
     pub fn y_des(&self, x_m: f64) -> f64 {
         match *self {
-            Manoeuvre::LaneChange { start_m, transition_m, offset_m } => {
+            Manoeuvre::LaneChange {
+                start_m,
+                transition_m,
+                offset_m,
+            } => {
                 let s = ((x_m - start_m) / transition_m).clamp(0.0, 1.0);
                 offset_m * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
             }
-            Manoeuvre::Sine { start_m, wavelength_m, amplitude_m } => {
+            Manoeuvre::Sine {
+                start_m,
+                wavelength_m,
+                amplitude_m,
+            } => {
                 if x_m <= start_m {
                     0.0
                 } else {

@@ -68,16 +68,77 @@ pub struct ParamSpec {
 /// linear bicycle is a fair internal model, runs short enough to keep in memory, gains
 /// and weights from zero (off) to far past any sensible value.
 pub const PARAM_SPECS: [ParamSpec; 10] = [
-    ParamSpec { name: "speed_m_s", unit: "m/s", min: 2.0, max: 40.0, description: "Constant forward speed of the car" },
-    ParamSpec { name: "duration_s", unit: "s", min: 0.1, max: 120.0, description: "Simulated time" },
-    ParamSpec { name: "grip_deg", unit: "deg", min: 0.0, max: 180.0, description: "Grip angle on the rim from 12 o'clock, clockwise as the driver sees it (90 = 3 o'clock)" },
-    ParamSpec { name: "q", unit: "1/m^2", min: 1e-6, max: 1e6, description: "MPC weight on lateral position error (Eq. 1)" },
-    ParamSpec { name: "r", unit: "1/rad^2", min: 1e-6, max: 1e6, description: "MPC weight on steering-wheel angle (Eq. 1)" },
-    ParamSpec { name: "w1", unit: "1/mrad^2", min: 1e-6, max: 1e6, description: "Torque sharing: weight on the predicted wheel-angle error (Eq. 3)" },
-    ParamSpec { name: "w2", unit: "1/N^2 or 1/(N m)^2", min: 0.0, max: 1e6, description: "Torque sharing: weight on the effort index, wrist reaction or joint torques (Eq. 3-5)" },
-    ParamSpec { name: "kp", unit: "N/mm", min: 0.0, max: 100.0, description: "Stretch-reflex stiffness per muscle (Table 3)" },
-    ParamSpec { name: "kd", unit: "N s/mm", min: 0.0, max: 100.0, description: "Stretch-reflex damping per muscle (Table 3)" },
-    ParamSpec { name: "mpc_apply_moves", unit: "moves", min: 1.0, max: 2.0, description: "MPC moves applied before re-solving: 1 (receding horizon) or 2 (both moves of nc = 2)" },
+    ParamSpec {
+        name: "speed_m_s",
+        unit: "m/s",
+        min: 2.0,
+        max: 40.0,
+        description: "Constant forward speed of the car",
+    },
+    ParamSpec {
+        name: "duration_s",
+        unit: "s",
+        min: 0.1,
+        max: 120.0,
+        description: "Simulated time",
+    },
+    ParamSpec {
+        name: "grip_deg",
+        unit: "deg",
+        min: 0.0,
+        max: 180.0,
+        description:
+            "Grip angle on the rim from 12 o'clock, clockwise as the driver sees it (90 = 3 o'clock)",
+    },
+    ParamSpec {
+        name: "q",
+        unit: "1/m^2",
+        min: 1e-6,
+        max: 1e6,
+        description: "MPC weight on lateral position error (Eq. 1)",
+    },
+    ParamSpec {
+        name: "r",
+        unit: "1/rad^2",
+        min: 1e-6,
+        max: 1e6,
+        description: "MPC weight on steering-wheel angle (Eq. 1)",
+    },
+    ParamSpec {
+        name: "w1",
+        unit: "1/mrad^2",
+        min: 1e-6,
+        max: 1e6,
+        description: "Torque sharing: weight on the predicted wheel-angle error (Eq. 3)",
+    },
+    ParamSpec {
+        name: "w2",
+        unit: "1/N^2 or 1/(N m)^2",
+        min: 0.0,
+        max: 1e6,
+        description: "Torque sharing: weight on the effort index, wrist reaction or joint torques (Eq. 3-5)",
+    },
+    ParamSpec {
+        name: "kp",
+        unit: "N/mm",
+        min: 0.0,
+        max: 100.0,
+        description: "Stretch-reflex stiffness per muscle (Table 3)",
+    },
+    ParamSpec {
+        name: "kd",
+        unit: "N s/mm",
+        min: 0.0,
+        max: 100.0,
+        description: "Stretch-reflex damping per muscle (Table 3)",
+    },
+    ParamSpec {
+        name: "mpc_apply_moves",
+        unit: "moves",
+        min: 1.0,
+        max: 2.0,
+        description: "MPC moves applied before re-solving: 1 (receding horizon) or 2 (both moves of nc = 2)",
+    },
 ];
 
 /// A partial set of parameters (a JSON file, the command line, a server request):
@@ -142,8 +203,9 @@ impl RunParams {
                 .ok_or_else(|| HandwheelError::invalid("plant", format!("`{s}` is not one of: internal")))?;
         }
         if let Some(s) = &patch.criterion {
-            p.criterion = Criterion::parse(s)
-                .ok_or_else(|| HandwheelError::invalid("criterion", format!("`{s}` is not one of: reaction, torque")))?;
+            p.criterion = Criterion::parse(s).ok_or_else(|| {
+                HandwheelError::invalid("criterion", format!("`{s}` is not one of: reaction, torque"))
+            })?;
         }
         let set = |field: &mut f64, v: Option<f64>| {
             if let Some(v) = v {
@@ -191,12 +253,18 @@ impl RunParams {
         for spec in &PARAM_SPECS {
             let v = self.numeric(spec.name).expect("every spec names a parameter");
             if !v.is_finite() {
-                return Err(HandwheelError::invalid(spec.name, format!("must be a finite number, got {v}")));
+                return Err(HandwheelError::invalid(
+                    spec.name,
+                    format!("must be a finite number, got {v}"),
+                ));
             }
             if v < spec.min || v > spec.max {
                 return Err(HandwheelError::invalid(
                     spec.name,
-                    format!("{v} is outside the allowed range [{}, {}] {}", spec.min, spec.max, spec.unit),
+                    format!(
+                        "{v} is outside the allowed range [{}, {}] {}",
+                        spec.min, spec.max, spec.unit
+                    ),
                 ));
             }
         }

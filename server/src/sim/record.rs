@@ -97,9 +97,16 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub fn new(model: &Model, params: &RunParams, records: &[StepRecord], wall_s: f64, reserve_threshold_nm: f64) -> Self {
+    pub fn new(
+        model: &Model,
+        params: &RunParams,
+        records: &[StepRecord],
+        wall_s: f64,
+        reserve_threshold_nm: f64,
+    ) -> Self {
         let n = records.len().max(1) as f64;
-        let peak = |f: &dyn Fn(&StepRecord) -> f64| records.iter().map(f).fold(0.0_f64, |m, v| m.max(v.abs()));
+        let peak =
+            |f: &dyn Fn(&StepRecord) -> f64| records.iter().map(f).fold(0.0_f64, |m, v| m.max(v.abs()));
         let rms = (records.iter().map(|r| (r.y_m - r.y_des_m).powi(2)).sum::<f64>() / n).sqrt();
         let mut muscles = serde_json::Map::new();
         for (i, name) in model.muscles.names().iter().enumerate() {
