@@ -209,3 +209,23 @@ fn an_unreachable_grip_is_a_reported_failure_that_keeps_the_finite_records() {
     assert!(out.records.iter().all(|r| r.is_finite()));
     assert!(out.records.len() < out.summary.steps + 1);
 }
+
+/// model-notes: with Table 1's straight lines the elbow has almost no extensor over the
+/// steering range (the triceps turn flexor), so the lane change needs reserves at the
+/// elbow; the optional elbow wrap gives the triceps their extensor moment arm back.
+#[test]
+fn elbow_wrap_removes_the_elbow_reserves() {
+    let m = model();
+    let threshold = m.control.force_sharing.reserve_report_threshold_nm;
+    let elbow_frames = |wrap: bool| {
+        let out = run_with(&m, ParamsPatch { elbow_wrap: Some(wrap), ..Default::default() });
+        let n = out.records.iter().filter(|r| r.reserve_nm[handwheel::model::ELBOW].abs() > threshold).count();
+        (n, out.summary.reserve_frames)
+    };
+    let (straight, straight_all) = elbow_frames(false);
+    let (wrapped, wrapped_all) = elbow_frames(true);
+    println!("frames with elbow reserves: straight {straight}, wrapped {wrapped}; any reserve: {straight_all} vs {wrapped_all}");
+    assert!(straight > 50, "straight lines leave the elbow short of extensors");
+    assert_eq!(wrapped, 0);
+    assert!(wrapped_all < straight_all);
+}
