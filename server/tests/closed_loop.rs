@@ -218,8 +218,18 @@ fn elbow_wrap_removes_the_elbow_reserves() {
     let m = model();
     let threshold = m.control.force_sharing.reserve_report_threshold_nm;
     let elbow_frames = |wrap: bool| {
-        let out = run_with(&m, ParamsPatch { elbow_wrap: Some(wrap), ..Default::default() });
-        let n = out.records.iter().filter(|r| r.reserve_nm[handwheel::model::ELBOW].abs() > threshold).count();
+        let out = run_with(
+            &m,
+            ParamsPatch {
+                elbow_wrap: Some(wrap),
+                ..Default::default()
+            },
+        );
+        let n = out
+            .records
+            .iter()
+            .filter(|r| r.reserve_nm[handwheel::model::ELBOW].abs() > threshold)
+            .count();
         (n, out.summary.reserve_frames)
     };
     let (straight, straight_all) = elbow_frames(false);

@@ -27,10 +27,7 @@ impl Lcg {
 }
 
 fn force_sharing(m: &Model) -> ForceSharing {
-    ForceSharing::new(ForceSharingConfig {
-        fmax_n: m.muscles.fmax(),
-        reserve_optimal_torque_nm: m.control.force_sharing.reserve_optimal_torque_nm,
-    })
+    ForceSharing::new(ForceSharingConfig::from_model(m))
 }
 
 /// KKT of the scaled problem `min 1/2 |[a; rho]|^2, E [a; rho] = T, 0 <= a <= 1`.
@@ -172,23 +169,7 @@ fn infeasible_torques_use_reserves_and_stay_finite() {
 
 fn torque_sharing(m: &Model, criterion: Criterion) -> TorqueSharing {
     let ts = &m.control.torque_sharing;
-    let sw = &m.control.steering_internal_model;
-    TorqueSharing::new(TorqueSharingConfig {
-        criterion,
-        w1: ts.w1,
-        w2: ts.w2,
-        tracking_unit_rad: ts.tracking_unit_rad,
-        reaction_unit_n: ts.reaction_unit_n,
-        torque_unit_nm: ts.torque_unit_nm,
-        horizon_s: ts.prediction_horizon_s,
-        torque_limits_nm: [
-            ts.torque_limit_shoulder_z_nm,
-            ts.torque_limit_shoulder_y_nm,
-            ts.torque_limit_elbow_nm,
-        ],
-        k_sw_nm_per_rad: sw.k_sw_nm_per_rad,
-        c_sw_nm_s_per_rad: sw.c_sw_nm_s_per_rad,
-    })
+    TorqueSharing::new(TorqueSharingConfig::from_model(m, criterion, ts.w1, ts.w2))
 }
 
 /// Eq. 3 evaluated directly through the forward dynamics, independent of the QP's matrices.

@@ -17,7 +17,7 @@
 
 use super::qp::{DenseQp, QpFailure};
 use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
-use crate::model::N_JOINTS;
+use crate::model::{Model, N_JOINTS};
 
 const N_VARS: usize = N_MUSCLES + N_JOINTS;
 /// Reserves above this (N m) trigger the second, well-scaled solve.
@@ -39,6 +39,16 @@ pub struct ForceShare {
     /// Multipliers of `-a <= 0` and `a <= 1`.
     pub lower_multipliers: [f64; N_MUSCLES],
     pub upper_multipliers: [f64; N_MUSCLES],
+}
+
+impl ForceSharingConfig {
+    /// The model's muscles and reserve settings.
+    pub fn from_model(model: &Model) -> Self {
+        Self {
+            fmax_n: model.muscles.fmax(),
+            reserve_optimal_torque_nm: model.control.force_sharing.reserve_optimal_torque_nm,
+        }
+    }
 }
 
 pub struct ForceSharing {

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 use super::qp::{DenseQp, QpFailure};
 use crate::math::{Mat3, Vec3};
 use crate::model::closed_chain::ChainState;
-use crate::model::N_JOINTS;
+use crate::model::{Model, N_JOINTS};
 
 /// The effort index of Eq. 3.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -61,6 +61,30 @@ pub struct TorqueSharingConfig {
     /// Eq. 2 of the internal model.
     pub k_sw_nm_per_rad: f64,
     pub c_sw_nm_s_per_rad: f64,
+}
+
+impl TorqueSharingConfig {
+    /// The model's settings (assets/model/control.toml) with a run's criterion and weights.
+    pub fn from_model(model: &Model, criterion: Criterion, w1: f64, w2: f64) -> Self {
+        let ts = &model.control.torque_sharing;
+        let sw = &model.control.steering_internal_model;
+        Self {
+            criterion,
+            w1,
+            w2,
+            tracking_unit_rad: ts.tracking_unit_rad,
+            reaction_unit_n: ts.reaction_unit_n,
+            torque_unit_nm: ts.torque_unit_nm,
+            horizon_s: ts.prediction_horizon_s,
+            torque_limits_nm: [
+                ts.torque_limit_shoulder_z_nm,
+                ts.torque_limit_shoulder_y_nm,
+                ts.torque_limit_elbow_nm,
+            ],
+            k_sw_nm_per_rad: sw.k_sw_nm_per_rad,
+            c_sw_nm_s_per_rad: sw.c_sw_nm_s_per_rad,
+        }
+    }
 }
 
 /// The torques chosen and what the internal model predicts they do.

@@ -90,29 +90,15 @@ impl<'m> Simulation<'m> {
                 apply_moves: params.mpc_apply_moves,
             },
         )?;
-        let ts = &c.torque_sharing;
         let sw = &c.steering_internal_model;
-        let torque_sharing = TorqueSharing::new(TorqueSharingConfig {
-            criterion: params.criterion,
-            w1: params.w1,
-            w2: params.w2,
-            tracking_unit_rad: ts.tracking_unit_rad,
-            reaction_unit_n: ts.reaction_unit_n,
-            torque_unit_nm: ts.torque_unit_nm,
-            horizon_s: ts.prediction_horizon_s,
-            torque_limits_nm: [
-                ts.torque_limit_shoulder_z_nm,
-                ts.torque_limit_shoulder_y_nm,
-                ts.torque_limit_elbow_nm,
-            ],
-            k_sw_nm_per_rad: sw.k_sw_nm_per_rad,
-            c_sw_nm_s_per_rad: sw.c_sw_nm_s_per_rad,
-        });
+        let torque_sharing = TorqueSharing::new(TorqueSharingConfig::from_model(
+            model,
+            params.criterion,
+            params.w1,
+            params.w2,
+        ));
         let fmax_n = model.muscles.fmax();
-        let force_sharing = ForceSharing::new(ForceSharingConfig {
-            fmax_n,
-            reserve_optimal_torque_nm: c.force_sharing.reserve_optimal_torque_nm,
-        });
+        let force_sharing = ForceSharing::new(ForceSharingConfig::from_model(model));
         let plant: Box<dyn Plant> = match params.plant {
             PlantKind::Internal => Box::new(InternalPlant::new(
                 &car,
