@@ -7,6 +7,7 @@
 //! - [`arm_dynamics`]: Newton-Euler inverse dynamics of the open arm;
 //! - [`closed_chain`]: arm + hand + wheel reduced to the one wheel-angle DoF;
 //! - [`bicycle`]: the linear single-track model (Appendix B, corrected);
+//! - [`fiala_tyre`]: the Fiala tyre of the high-fidelity car;
 //! - [`plant`]: what the wheel steers (the interface, and the `internal` plant).
 
 pub mod arm;
@@ -14,6 +15,7 @@ pub mod arm_dynamics;
 pub mod assets;
 pub mod bicycle;
 pub mod closed_chain;
+pub mod fiala_tyre;
 pub mod kinematics;
 pub mod muscle_geometry;
 pub mod plant;
