@@ -15,12 +15,6 @@ pub fn rot_y(a: f64) -> Mat3 {
     Mat3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
 }
 
-/// Rotation about the x axis by `a` (right-handed).
-pub fn rot_x(a: f64) -> Mat3 {
-    let (s, c) = a.sin_cos();
-    Mat3::new(1.0, 0.0, 0.0, 0.0, c, -s, 0.0, s, c)
-}
-
 /// All entries finite.
 pub fn all_finite(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())

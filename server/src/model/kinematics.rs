@@ -72,15 +72,6 @@ impl ArmFrames {
         }
         jac
     }
-
-    /// Velocity of a point moved by the joints `moving_joints` (those proximal to the
-    /// body it is fixed on): the sum of `a_j x (p - o_j) qd_j`.
-    pub fn point_velocity(&self, point: Vec3, moving_joints: &[usize], qd: &[f64; 3]) -> Vec3 {
-        moving_joints
-            .iter()
-            .map(|&j| self.axes[j].cross(&(point - self.joint_centre(j))) * qd[j])
-            .sum()
-    }
 }
 
 /// Why a wrist position cannot be reached.

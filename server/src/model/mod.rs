@@ -59,7 +59,7 @@ impl Model {
         let manoeuvres: assets::ManoeuvresFile = assets::parse("manoeuvres.toml", assets::MANOEUVRES_TOML)?;
         let arm = ArmModel::from_file(&arm_file)?;
         Ok(Self {
-            muscles: MuscleSet::from_file(&muscles_file, &arm)?,
+            muscles: MuscleSet::from_file(&muscles_file)?,
             wheel: WheelModel::from_file(&wheel_file, &arm_file.hand, arm.inertia_unit_kg_m2)?,
             bicycle: BicycleParams::from_file(&bicycle_file)?,
             arm,

@@ -7,7 +7,6 @@
 //! derivatives, `r_ij = -dl_i/dq_j`, so that the joint torques of muscle forces `f` are
 //! `T = R f` (the balance of Eq. 6) and the lengthening velocity is `ldot = -R^T qdot`.
 
-use super::arm::ArmModel;
 use super::assets::MusclesFile;
 use super::kinematics::ArmFrames;
 use super::{positive, N_JOINTS};
@@ -79,7 +78,7 @@ pub struct MuscleSet {
 }
 
 impl MuscleSet {
-    pub fn from_file(f: &MusclesFile, _arm: &ArmModel) -> Result<Self, HandwheelError> {
+    pub fn from_file(f: &MusclesFile) -> Result<Self, HandwheelError> {
         if f.muscle.len() != N_MUSCLES {
             return Err(HandwheelError::Asset {
                 file: "muscles.toml".into(),
