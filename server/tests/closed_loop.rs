@@ -1,5 +1,5 @@
 //! The closed loop on the default lane change and the sinusoidal task (paper Sec. 5),
-//! with the internal plant: the forward simulation driven by the muscle forces follows
+//! with the internal plant (the driver model on its own): the forward simulation driven by the muscle forces follows
 //! the path the MPC plans, and the paper's findings on load sharing are checked.
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
@@ -13,7 +13,9 @@ fn model() -> Model {
     Model::paper().expect("the embedded model data parse")
 }
 
-fn run_with(m: &Model, patch: ParamsPatch) -> RunOutput {
+/// A run on the internal plant (the driver model alone) unless the patch names a plant.
+fn run_with(m: &Model, mut patch: ParamsPatch) -> RunOutput {
+    patch.plant.get_or_insert_with(|| "internal".into());
     let p = RunParams::from_patch(m, &patch).unwrap();
     let out = run(m, &p).unwrap();
     assert!(out.failure.is_none(), "{:?}", out.failure);

@@ -14,6 +14,7 @@ pub mod arm;
 pub mod arm_dynamics;
 pub mod assets;
 pub mod bicycle;
+pub mod car;
 pub mod closed_chain;
 pub mod fiala_tyre;
 pub mod kinematics;
@@ -46,6 +47,8 @@ pub struct Model {
     pub bicycle: BicycleParams,
     pub control: assets::ControlFile,
     pub manoeuvres: assets::ManoeuvresFile,
+    /// The high-fidelity car, its linkages solved into tables.
+    pub car: car::CarModel,
 }
 
 impl Model {
@@ -65,6 +68,7 @@ impl Model {
             arm,
             control,
             manoeuvres,
+            car: car::CarModel::paper()?,
         })
     }
 }

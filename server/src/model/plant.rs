@@ -26,6 +26,10 @@ pub trait Plant: Send {
     fn mpc_state(&self) -> [f64; 4];
     fn pose(&self) -> CarPose;
     fn name(&self) -> &'static str;
+    /// Inertia the plant adds to the steering wheel's axis (column, pinion, rack), kg m^2.
+    fn steering_inertia_kg_m2(&self) -> f64 {
+        0.0
+    }
 }
 
 /// The `internal` plant: bicycle car + Eq. 2 wheel.

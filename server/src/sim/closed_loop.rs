@@ -17,14 +17,16 @@ use super::record::{StepRecord, Summary};
 use crate::control::{
     ForceSharing, ForceSharingConfig, Mpc, MpcConfig, ReflexGains, TorqueSharing, TorqueSharingConfig,
 };
+use crate::model::car::vehicle_plant::VehiclePlant;
 use crate::model::closed_chain::{ChainFailure, ChainKinematics, ChainState};
 use crate::model::muscle_geometry::MuscleGeometry;
 use crate::model::plant::{InternalPlant, Plant};
 use crate::model::{Model, N_JOINTS, N_MUSCLES};
 use crate::HandwheelError;
 
-pub struct Simulation<'m> {
-    model: &'m Model,
+pub struct Simulation {
+    /// The model, with the plant's steering inertia added to the wheel's.
+    model: Model,
     params: RunParams,
     grip_rad: f64,
     control_dt: f64,
@@ -71,8 +73,8 @@ pub struct RunOutput {
     pub failure: Option<HandwheelError>,
 }
 
-impl<'m> Simulation<'m> {
-    pub fn new(model: &'m Model, params: &RunParams) -> Result<Self, HandwheelError> {
+impl Simulation {
+    pub fn new(model: &Model, params: &RunParams) -> Result<Self, HandwheelError> {
         params.validate()?;
         let c = &model.control;
         let control_dt = c.timing.control_interval_s;
@@ -106,10 +108,18 @@ impl<'m> Simulation<'m> {
                 sw.c_sw_nm_s_per_rad,
                 integration_dt,
             )),
+            PlantKind::Vehicle => Box::new(VehiclePlant::new(
+                &model.car,
+                params.speed_m_s,
+                model.arm.gravity_m_s2,
+            )),
         };
+        let mut model = model.clone();
+        model.wheel.inertia_kg_m2 += plant.steering_inertia_kg_m2();
         let n_steps = (params.duration_s / control_dt).round().max(1.0) as usize;
         let moves = vec![0.0; c.mpc.control_horizon];
         let next_move = moves.len();
+        let manoeuvre = Manoeuvre::from_file(params.scenario, &model.manoeuvres);
         Ok(Self {
             model,
             params: *params,
@@ -119,7 +129,7 @@ impl<'m> Simulation<'m> {
             substeps,
             n_steps,
             step_index: 0,
-            manoeuvre: Manoeuvre::from_file(params.scenario, &model.manoeuvres),
+            manoeuvre,
             mpc,
             moves,
             next_move,
@@ -199,7 +209,7 @@ impl<'m> Simulation<'m> {
 
     /// Desired muscle lengths and rates at the pose of the MPC's command.
     fn update_desired_lengths(&mut self, t: f64) -> Result<(), HandwheelError> {
-        let desired = ChainKinematics::new(self.model, self.grip_rad, self.theta_des, self.theta_des_rate)
+        let desired = ChainKinematics::new(&self.model, self.grip_rad, self.theta_des, self.theta_des_rate)
             .map_err(|e| self.chain_error(t, self.theta_des, e))?;
         let geometry = MuscleGeometry::new(&self.model.muscles, &desired.frames, self.params.elbow_wrap);
         self.length_des_m = geometry.lengths();
@@ -208,7 +218,7 @@ impl<'m> Simulation<'m> {
     }
 
     fn chain(&self, t: f64, theta: f64, theta_dot: f64) -> Result<ChainState, HandwheelError> {
-        ChainState::new(self.model, self.grip_rad, theta, theta_dot)
+        ChainState::new(&self.model, self.grip_rad, theta, theta_dot)
             .map_err(|e| self.chain_error(t, theta, e))
     }
 

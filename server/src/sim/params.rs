@@ -14,12 +14,14 @@ use crate::HandwheelError;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PlantKind {
+    /// The high-fidelity car: suspension, rack-and-pinion steering, Fiala tyres.
+    Vehicle,
     /// The Appendix-B bicycle car, the wheel resisting as Eq. 2.
     Internal,
 }
 
 impl PlantKind {
-    pub const ALL: [PlantKind; 1] = [PlantKind::Internal];
+    pub const ALL: [PlantKind; 2] = [PlantKind::Vehicle, PlantKind::Internal];
 
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|p| p.as_str() == s)
@@ -27,6 +29,7 @@ impl PlantKind {
 
     pub fn as_str(self) -> &'static str {
         match self {
+            PlantKind::Vehicle => "vehicle",
             PlantKind::Internal => "internal",
         }
     }
@@ -169,7 +172,7 @@ impl RunParams {
         let scenario = Scenario::LaneChange;
         Self {
             scenario,
-            plant: PlantKind::Internal,
+            plant: PlantKind::Vehicle,
             criterion: Criterion::parse(&c.torque_sharing.criterion).unwrap_or(Criterion::Reaction),
             speed_m_s: model.manoeuvres.lane_change.speed_m_s,
             duration_s: model.manoeuvres.lane_change.duration_s,
@@ -199,8 +202,9 @@ impl RunParams {
             }
         }
         if let Some(s) = &patch.plant {
-            p.plant = PlantKind::parse(s)
-                .ok_or_else(|| HandwheelError::invalid("plant", format!("`{s}` is not one of: internal")))?;
+            p.plant = PlantKind::parse(s).ok_or_else(|| {
+                HandwheelError::invalid("plant", format!("`{s}` is not one of: vehicle, internal"))
+            })?;
         }
         if let Some(s) = &patch.criterion {
             p.criterion = Criterion::parse(s).ok_or_else(|| {

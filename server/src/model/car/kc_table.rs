@@ -1,0 +1,249 @@
+//! Kinematics and compliance tables, as CarSim keeps them: each corner's linkage solved
+//! once on a grid of wheel travel (and rack travel, at the front) and interpolated
+//! bilinearly during the simulation.
+
+use super::double_wishbone::WishboneHardpoints;
+use super::semi_trailing_arm::SemiTrailingHardpoints;
+use crate::math::Vec3;
+
+/// What the linkage gives at one (travel, rack) point, left corner, axle frame.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CornerKinematics {
+    /// Road-wheel steer (toe) angle, positive = front of the wheel to the left (rad).
+    pub steer_rad: f64,
+    /// Camber, positive = top of the wheel outboard (rad).
+    pub camber_rad: f64,
+    /// Lateral position of the contact point (half track, m).
+    pub contact_y_m: f64,
+    /// Contact point (m) relative to the body, and the kingpin axis with the point where
+    /// it meets the ground plane through the contact point (front only; zero at the rear).
+    pub contact: [f64; 3],
+    pub kingpin_axis: [f64; 3],
+    pub kingpin_ground: [f64; 3],
+    /// Rotation of the upright about the kingpin axis (rad).
+    pub kingpin_rotation_rad: f64,
+    /// Kinematic roll-centre height (m) for equal travel on both sides.
+    pub roll_centre_height_m: f64,
+    /// Largest closure residual of the linkage solve (m).
+    pub closure_residual_m: f64,
+}
+
+const N_FIELDS: usize = 15;
+
+impl CornerKinematics {
+    fn to_array(self) -> [f64; N_FIELDS] {
+        [
+            self.steer_rad,
+            self.camber_rad,
+            self.contact_y_m,
+            self.contact[0],
+            self.contact[1],
+            self.contact[2],
+            self.kingpin_axis[0],
+            self.kingpin_axis[1],
+            self.kingpin_axis[2],
+            self.kingpin_ground[0],
+            self.kingpin_ground[1],
+            self.kingpin_ground[2],
+            self.kingpin_rotation_rad,
+            self.roll_centre_height_m,
+            self.closure_residual_m,
+        ]
+    }
+
+    fn from_array(a: &[f64; N_FIELDS]) -> Self {
+        Self {
+            steer_rad: a[0],
+            camber_rad: a[1],
+            contact_y_m: a[2],
+            contact: [a[3], a[4], a[5]],
+            kingpin_axis: [a[6], a[7], a[8]],
+            kingpin_ground: [a[9], a[10], a[11]],
+            kingpin_rotation_rad: a[12],
+            roll_centre_height_m: a[13],
+            closure_residual_m: a[14],
+        }
+    }
+}
+
+/// Steer, camber and contact point of a wheel from its centre and spin axis.
+fn wheel_angles(centre: &Vec3, spin: &Vec3, radius: f64) -> (f64, f64, Vec3) {
+    let heading = spin.cross(&Vec3::z()).normalize();
+    let up_in_plane = (Vec3::z() - spin * spin.z).normalize();
+    (
+        heading.y.atan2(heading.x),
+        -spin.z.asin(),
+        centre - up_in_plane * radius,
+    )
+}
+
+fn roll_centre(contact: &Vec3, ic: Option<(f64, f64)>, fallback_slope: f64) -> f64 {
+    let slope = match ic {
+        Some((y, z)) if (y - contact.y).abs() > 1e-9 => (z - contact.z) / (y - contact.y),
+        _ => fallback_slope,
+    };
+    contact.z + (0.0 - contact.y) * slope
+}
+
+/// A table over wheel travel (m, bump positive) and rack travel (m, +y).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KcTable {
+    travel_min: f64,
+    travel_step: f64,
+    n_travel: usize,
+    rack_min: f64,
+    rack_step: f64,
+    n_rack: usize,
+    values: Vec<[f64; N_FIELDS]>,
+}
+
+/// Grid of a table: (min, step, count).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Grid {
+    pub min: f64,
+    pub step: f64,
+    pub count: usize,
+}
+
+impl Grid {
+    pub fn value(&self, i: usize) -> f64 {
+        self.min + self.step * i as f64
+    }
+}
+
+impl KcTable {
+    fn build(travel: Grid, rack: Grid, solve: impl Fn(f64, f64) -> CornerKinematics) -> Self {
+        let mut values = Vec::with_capacity(travel.count * rack.count);
+        for i in 0..travel.count {
+            for j in 0..rack.count {
+                values.push(solve(travel.value(i), rack.value(j)).to_array());
+            }
+        }
+        Self {
+            travel_min: travel.min,
+            travel_step: travel.step,
+            n_travel: travel.count,
+            rack_min: rack.min,
+            rack_step: rack.step,
+            n_rack: rack.count,
+            values,
+        }
+    }
+
+    /// The front double wishbone, solved on the grid.
+    pub fn double_wishbone(hp: &WishboneHardpoints, wheel_radius: f64, travel: Grid, rack: Grid) -> Self {
+        Self::build(travel, rack, |z, rack_m| {
+            front_corner(hp, wheel_radius, z, rack_m)
+        })
+    }
+
+    /// The rear semi-trailing arm, solved on the travel grid.
+    pub fn semi_trailing(hp: &SemiTrailingHardpoints, wheel_radius: f64, travel: Grid) -> Self {
+        let rack = Grid {
+            min: 0.0,
+            step: 1.0,
+            count: 1,
+        };
+        Self::build(travel, rack, |z, _| rear_corner(hp, wheel_radius, z))
+    }
+
+    /// Bilinear interpolation (clamped to the grid).
+    pub fn at(&self, travel_m: f64, rack_m: f64) -> CornerKinematics {
+        let locate = |x: f64, min: f64, step: f64, n: usize| {
+            if n == 1 {
+                return (0, 0, 0.0);
+            }
+            let s = ((x - min) / step).clamp(0.0, (n - 1) as f64);
+            let i = (s.floor() as usize).min(n - 2);
+            (i, i + 1, s - i as f64)
+        };
+        let (i0, i1, ti) = locate(travel_m, self.travel_min, self.travel_step, self.n_travel);
+        let (j0, j1, tj) = locate(rack_m, self.rack_min, self.rack_step, self.n_rack);
+        let v = |i: usize, j: usize| &self.values[i * self.n_rack + j];
+        let mut out = [0.0; N_FIELDS];
+        for (k, o) in out.iter_mut().enumerate() {
+            let a = v(i0, j0)[k] * (1.0 - tj) + v(i0, j1)[k] * tj;
+            let b = v(i1, j0)[k] * (1.0 - tj) + v(i1, j1)[k] * tj;
+            *o = a * (1.0 - ti) + b * ti;
+        }
+        CornerKinematics::from_array(&out)
+    }
+
+    /// Largest closure residual over the whole table.
+    pub fn max_closure_residual_m(&self) -> f64 {
+        self.values.iter().map(|v| v[N_FIELDS - 1]).fold(0.0, f64::max)
+    }
+}
+
+/// Front corner at wheel-centre travel `travel_m` (bump +) and rack travel `rack_m`.
+pub fn front_corner(
+    hp: &WishboneHardpoints,
+    wheel_radius: f64,
+    travel_m: f64,
+    rack_m: f64,
+) -> CornerKinematics {
+    let target = hp.wheel_centre.z + travel_m;
+    // Outer Newton on the lower arm's angle for the wheel centre's height.
+    let mut a = 0.0;
+    for _ in 0..50 {
+        let f = hp.solve(a, rack_m).wheel_centre.z - target;
+        if f.abs() < 1e-14 {
+            break;
+        }
+        let h = 1e-7;
+        let d = (hp.solve(a + h, rack_m).wheel_centre.z - hp.solve(a - h, rack_m).wheel_centre.z) / (2.0 * h);
+        a -= f / d;
+    }
+    let pose = hp.solve(a, rack_m);
+    let (steer, camber, contact) = wheel_angles(&pose.wheel_centre, &pose.spin_axis, wheel_radius);
+    let k = (pose.upper_ball_joint - pose.lower_ball_joint).normalize();
+    // The kingpin axis meets the horizontal plane through the contact point.
+    let s = (contact.z - pose.lower_ball_joint.z) / k.z;
+    let ground = pose.lower_ball_joint + k * s;
+    let arm_slope = (pose.lower_ball_joint.z - hp.lower_pivot_front.z)
+        / (pose.lower_ball_joint.y - hp.lower_pivot_front.y);
+    let residual = pose.closure_residual_m[0]
+        .abs()
+        .max(pose.closure_residual_m[1].abs());
+    let ic = hp.instant_centre(&pose);
+    CornerKinematics {
+        steer_rad: steer,
+        camber_rad: camber,
+        contact_y_m: contact.y,
+        contact: contact.into(),
+        kingpin_axis: k.into(),
+        kingpin_ground: ground.into(),
+        kingpin_rotation_rad: pose.kingpin_rotation_rad,
+        roll_centre_height_m: roll_centre(&contact, ic, arm_slope),
+        closure_residual_m: residual,
+    }
+}
+
+/// Rear corner at wheel-centre travel `travel_m` (bump +).
+pub fn rear_corner(hp: &SemiTrailingHardpoints, wheel_radius: f64, travel_m: f64) -> CornerKinematics {
+    let target = hp.wheel_centre.z + travel_m;
+    let mut a = 0.0;
+    for _ in 0..50 {
+        let f = hp.solve(a).wheel_centre.z - target;
+        if f.abs() < 1e-14 {
+            break;
+        }
+        let h = 1e-7;
+        let d = (hp.solve(a + h).wheel_centre.z - hp.solve(a - h).wheel_centre.z) / (2.0 * h);
+        a -= f / d;
+    }
+    let pose = hp.solve(a);
+    let (steer, camber, contact) = wheel_angles(&pose.wheel_centre, &pose.spin_axis, wheel_radius);
+    CornerKinematics {
+        steer_rad: steer,
+        camber_rad: camber,
+        contact_y_m: contact.y,
+        contact: contact.into(),
+        kingpin_axis: [0.0, 0.0, 1.0],
+        kingpin_ground: contact.into(),
+        kingpin_rotation_rad: 0.0,
+        roll_centre_height_m: roll_centre(&contact, hp.instant_centre(&pose), 0.0),
+        closure_residual_m: (pose.wheel_centre - hp.pivot_inner).norm()
+            - (hp.wheel_centre - hp.pivot_inner).norm(),
+    }
+}
