@@ -186,3 +186,26 @@ fn numerical_failure_keeps_finite_rows_and_says_when() {
     assert!(csv.lines().count() > 1);
     assert!(!csv.to_lowercase().contains("nan") && !csv.contains("inf"));
 }
+
+#[test]
+fn identify_prints_the_cornering_stiffnesses_as_json() {
+    let o = bin()
+        .args(["identify", "--speed", "10", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let id: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let cf = id["cf_n_per_rad"].as_f64().unwrap();
+    let cr = id["cr_n_per_rad"].as_f64().unwrap();
+    assert!(cf > 0.0 && cr > 0.0 && cf.is_finite() && cr.is_finite());
+    assert_eq!(id["table4_cf_n_per_rad"], 12635.0);
+    let text = bin().args(["identify"]).output().unwrap();
+    let s = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        s.contains("Table 4") && s.contains("Cf") && s.contains("Cr"),
+        "{s}"
+    );
+    let bad = bin().args(["identify", "--speed", "100"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--speed"));
+}

@@ -81,6 +81,13 @@ fn friction_falls_with_combined_slip_and_scales_with_load() {
     assert!(close(f.fy_n, -grip * (1.0 - h * h * h)));
     // Full sliding at s >= 1 uses mu_min: tan(alpha) = 1 -> Fy = -0.8 Fz.
     assert!(close(t.forces(5000.0, 0.0, 1f64.atan()).fy_n, -4000.0));
+    // Combined slip stays inside the friction circle: both branches near saturation.
+    let both = t.forces(4000.0, 0.2, 0.15f64.atan());
+    let mu = 1.0 - 0.2 * (0.2f64.hypot(0.15)).min(1.0);
+    assert!(
+        (both.fx_n.hypot(both.fy_n) - mu * 4000.0).abs() < 1e-6,
+        "on the circle"
+    );
     // No load, no force.
     let none = t.forces(0.0, 0.1, 0.1);
     assert!(none.fx_n == 0.0 && none.fy_n == 0.0 && none.mz_nm == 0.0);

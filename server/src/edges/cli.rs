@@ -37,6 +37,15 @@ pub enum Command {
     },
     /// Print every run parameter with its default, range and unit (JSON).
     Params,
+    /// Identify the bicycle model's cornering stiffnesses from the high-fidelity car.
+    Identify {
+        /// Speed (m/s).
+        #[arg(long, default_value_t = 10.0)]
+        speed: f64,
+        /// One JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
     /// Print the moment arm (mm) of every muscle about every coordinate over +-40 deg
     /// of wheel angle, as a markdown table.
     MomentArms {
@@ -213,6 +222,37 @@ pub fn main_with(cli: Cli) -> ExitCode {
             println!("{}", serde_json::to_string_pretty(&specs).expect("plain JSON"));
             ExitCode::SUCCESS
         }
+        Command::Identify { speed, json } => match crate::sim::identify::identify(&model, speed) {
+            Ok(id) => {
+                if json {
+                    println!("{}", serde_json::to_string_pretty(&id).expect("plain JSON"));
+                } else {
+                    println!(
+                        "bicycle model identified from the high-fidelity car at {:.1} m/s",
+                        id.speed_m_s
+                    );
+                    println!("  method: {}", id.method);
+                    println!("                      identified    Table 4");
+                    println!(
+                        "  Cf (N/rad, per tyre) {:>10.0} {:>10.0}",
+                        id.cf_n_per_rad, id.table4_cf_n_per_rad
+                    );
+                    println!(
+                        "  Cr (N/rad, per tyre) {:>10.0} {:>10.0}",
+                        id.cr_n_per_rad, id.table4_cr_n_per_rad
+                    );
+                    println!(
+                        "  default lane change, rms lateral error against the car: {:.3} m (Table 4: {:.3} m)",
+                        id.lane_change_rms_error_m, id.lane_change_rms_error_table4_m
+                    );
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                report_error(&e);
+                ExitCode::from(2)
+            }
+        },
         Command::MomentArms { grip_deg, elbow_wrap } => {
             let grip = match grip_deg {
                 Some(g) => match RunParams::from_patch(

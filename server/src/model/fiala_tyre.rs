@@ -13,6 +13,9 @@
 //!   `alpha_c = atan(3 mu Fz / C_alpha)`: `Fy = -mu Fz (1 - H^3) sign(alpha)`, and the
 //!   aligning moment `Mz = mu Fz w (1 - H) H^3 sign(alpha)`; beyond it full sliding:
 //!   `Fy = -mu Fz sign(alpha)`, `Mz = 0`;
+//! - beyond Adams' model, which computes Fx and Fy independently and so lets their sum
+//!   exceed the friction available in combined slip, the force is kept inside the friction
+//!   circle `|(Fx, Fy)| <= mu Fz` by scaling both (a no-op in pure slip);
 //! - the slips lag the kinematic ones through first-order relaxation lengths.
 
 /// Fiala parameters of one tyre.
@@ -70,7 +73,13 @@ impl FialaParams {
         } else {
             (-grip * alpha.signum(), 0.0)
         };
-        TyreForces { fx_n, fy_n, mz_nm }
+        let total = fx_n.hypot(fy_n);
+        let scale = if total > grip { grip / total } else { 1.0 };
+        TyreForces {
+            fx_n: fx_n * scale,
+            fy_n: fy_n * scale,
+            mz_nm: mz_nm * scale,
+        }
     }
 
     /// Advance the lagged slips by `dt` (exact for constant velocities over the step):

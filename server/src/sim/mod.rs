@@ -2,6 +2,7 @@
 //! step record.
 
 pub mod closed_loop;
+pub mod identify;
 pub mod integrator;
 pub mod manoeuvre;
 pub mod params;

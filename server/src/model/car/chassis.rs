@@ -222,7 +222,8 @@ pub fn evaluate(
 
     // Wheels and slips.
     let error = speed_set - u;
-    let drive = ch.speed_kp_nm_per_m_s * error + ch.speed_ki_nm_per_m * state[SPEED_INTEGRAL];
+    let drive = (ch.speed_kp_nm_per_m_s * error + ch.speed_ki_nm_per_m * state[SPEED_INTEGRAL])
+        .clamp(-ch.drive_torque_limit_nm, ch.drive_torque_limit_nm);
     d[SPEED_INTEGRAL] = error;
     for (i, c) in corners.iter().enumerate() {
         let (x, y) = pos[i];

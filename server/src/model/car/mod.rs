@@ -45,6 +45,7 @@ pub struct ChassisFile {
     pub air_density_kg_m3: f64,
     pub speed_kp_nm_per_m_s: f64,
     pub speed_ki_nm_per_m: f64,
+    pub drive_torque_limit_nm: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]
