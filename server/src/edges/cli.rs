@@ -37,6 +37,9 @@ pub enum Command {
     },
     /// Print every run parameter with its default, range and unit (JSON).
     Params,
+    /// Print the suspension's kinematic curves (toe, camber, track, roll centre) over
+    /// wheel travel, and the steering geometry, as a markdown table.
+    Suspension,
     /// Identify the bicycle model's cornering stiffnesses from the high-fidelity car.
     Identify {
         /// Speed (m/s).
@@ -220,6 +223,10 @@ pub fn main_with(cli: Cli) -> ExitCode {
                 })
                 .collect();
             println!("{}", serde_json::to_string_pretty(&specs).expect("plain JSON"));
+            ExitCode::SUCCESS
+        }
+        Command::Suspension => {
+            println!("{}", crate::edges::tables::suspension_curves_table(&model));
             ExitCode::SUCCESS
         }
         Command::Identify { speed, json } => match crate::sim::identify::identify(&model, speed) {

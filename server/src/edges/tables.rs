@@ -1,6 +1,6 @@
 //! Generated tables for people: the moment arm of every muscle about every coordinate
 //! over the steering range (model-notes: "tabulate every moment arm's sign over the poses
-//! the steering range reaches").
+//! the steering range reaches"), and the suspension's kinematic curves.
 
 use std::fmt::Write;
 
@@ -50,4 +50,46 @@ pub fn moment_arm_sign_table(
         }
     }
     Ok(s)
+}
+
+/// A markdown table of the suspension's kinematic curves (left corners) over wheel travel
+/// from -80 to +80 mm: toe, camber, half-track change and roll-centre height, front and rear.
+pub fn suspension_curves_table(model: &Model) -> String {
+    let car = &model.car;
+    let mut s = String::from(
+        "| travel (mm) | front toe (deg) | front camber (deg) | front half track (mm) | front roll centre (mm) \
+         | rear toe (deg) | rear camber (deg) | rear half track (mm) | rear roll centre (mm) |\n|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+    );
+    for k in -8..=8 {
+        let z = 0.01 * k as f64;
+        let f = car.front_table.at(z, 0.0);
+        let r = car.rear_table.at(z, 0.0);
+        let _ = writeln!(
+            s,
+            "| {:+.0} | {:+.3} | {:+.3} | {:.1} | {:.1} | {:+.3} | {:+.3} | {:.1} | {:.1} |",
+            z * 1e3,
+            f.steer_rad.to_degrees(),
+            f.camber_rad.to_degrees(),
+            f.contact_y_m * 1e3,
+            f.roll_centre_height_m * 1e3,
+            r.steer_rad.to_degrees(),
+            r.camber_rad.to_degrees(),
+            r.contact_y_m * 1e3,
+            r.roll_centre_height_m * 1e3
+        );
+    }
+    let k = car.front_table.at(0.0, 0.0);
+    let axis = crate::math::Vec3::from(k.kingpin_axis);
+    let _ = writeln!(
+        s,
+        "\nkingpin inclination {:.1} deg, caster {:.1} deg, mechanical trail {:.1} mm, scrub radius {:.1} mm; \
+         overall steering ratio at centre {:.2}; largest closure residual {:.1e} m",
+        (-axis.y).atan2(axis.z).to_degrees(),
+        (-axis.x).atan2(axis.z).to_degrees(),
+        (k.kingpin_ground[0] - k.contact[0]) * 1e3,
+        (k.contact[1] - k.kingpin_ground[1]) * 1e3,
+        car.steering_ratio_at_centre(),
+        car.front_table.max_closure_residual_m().max(car.rear_table.max_closure_residual_m().abs()),
+    );
+    s
 }
