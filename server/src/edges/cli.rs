@@ -34,6 +34,18 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
+        /// Also write the run as a Rerun recording, DIR/run.rrd.
+        #[arg(long)]
+        rrd: bool,
+    },
+    /// Start the studio: the sim server on --addr (loopback by default).
+    #[cfg(feature = "server")]
+    Serve {
+        #[arg(long, default_value = "127.0.0.1:8080")]
+        addr: std::net::SocketAddr,
+        /// Folder of the Rerun recordings.
+        #[arg(long, default_value = "recordings")]
+        recordings: PathBuf,
     },
     /// Print every run parameter with its default, range and unit (JSON).
     Params,
@@ -202,6 +214,30 @@ pub fn write_run(model: &Model, output: &RunOutput, out: &Path) -> Result<(), Ha
     crate::edges::files::write_atomic(&out.join("timeseries.csv"), csv.as_bytes())
 }
 
+/// Write DIR/run.rrd: the same recording the server writes.
+#[cfg(feature = "recording")]
+pub fn write_rrd(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
+    use crate::edges::protocol;
+    let meta = protocol::meta(model, &output.params, output.records.len());
+    let writer = crate::edges::recording::RecordingWriter::create(out, "run.rrd", &meta)?;
+    for r in &output.records {
+        writer.log_frame(&protocol::frame_from_signals(
+            model,
+            &output.params,
+            &protocol::signals_of(r),
+        ))?;
+    }
+    writer.finish_with_summary(&output.summary).map(|_| ())
+}
+
+#[cfg(not(feature = "recording"))]
+pub fn write_rrd(_: &Model, _: &RunOutput, _: &Path) -> Result<(), HandwheelError> {
+    Err(HandwheelError::invalid(
+        "rrd",
+        "this build has no recording feature",
+    ))
+}
+
 pub fn main_with(cli: Cli) -> ExitCode {
     let model = match Model::paper() {
         Ok(m) => m,
@@ -288,7 +324,30 @@ pub fn main_with(cli: Cli) -> ExitCode {
                 }
             }
         }
-        Command::Run { options, out } => {
+        #[cfg(feature = "server")]
+        Command::Serve { addr, recordings } => {
+            let _ = tracing_subscriber::fmt()
+                .with_env_filter(
+                    tracing_subscriber::EnvFilter::try_from_default_env()
+                        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+                )
+                .try_init();
+            let runtime = match tokio::runtime::Runtime::new() {
+                Ok(r) => r,
+                Err(e) => {
+                    report_error(&HandwheelError::Io(e.to_string()));
+                    return ExitCode::from(1);
+                }
+            };
+            match runtime.block_on(crate::edges::server::serve(addr, recordings)) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    report_error(&e);
+                    ExitCode::from(1)
+                }
+            }
+        }
+        Command::Run { options, out, rrd } => {
             let params = match options.to_params(&model) {
                 Ok(p) => p,
                 Err(e) => {
@@ -306,6 +365,12 @@ pub fn main_with(cli: Cli) -> ExitCode {
             if let Err(e) = write_run(&model, &output, &out) {
                 report_error(&e);
                 return ExitCode::from(1);
+            }
+            if rrd {
+                if let Err(e) = write_rrd(&model, &output, &out) {
+                    report_error(&e);
+                    return ExitCode::from(1);
+                }
             }
             let s = &output.summary;
             println!(

@@ -2,6 +2,9 @@
 //!
 //! - [`csv`]: `timeseries.csv` (design.md: one row per 10 ms, exact header);
 //! - [`files`]: atomic writes (temporary name, then rename);
+//! - [`protocol`]: the WebSocket messages shared with the viewer;
+//! - [`recording`]: Rerun recordings, written and read back (feature `recording`);
+//! - [`server`]: `handwheel serve`, HTTP and WebSocket (feature `server`);
 //! - [`tables`]: generated tables (moment arms over the steering range);
 //! - [`cli`]: the `handwheel` command line (feature `cli`).
 
@@ -9,4 +12,9 @@
 pub mod cli;
 pub mod csv;
 pub mod files;
+pub mod protocol;
+#[cfg(feature = "recording")]
+pub mod recording;
+#[cfg(feature = "server")]
+pub mod server;
 pub mod tables;

@@ -287,3 +287,63 @@ impl RunParams {
         self.kd * 1e3
     }
 }
+
+impl ParamsPatch {
+    /// A patch from a JSON value, checked field by field so that every error names its
+    /// field: unknown fields, wrong types and non-finite numbers are refused here; ranges
+    /// are checked by [`RunParams::from_patch`].
+    pub fn from_json(value: &serde_json::Value) -> Result<Self, HandwheelError> {
+        let obj = value
+            .as_object()
+            .ok_or_else(|| HandwheelError::invalid("params", "must be a JSON object"))?;
+        let mut p = Self::default();
+        for (key, v) in obj {
+            let number = || -> Result<Option<f64>, HandwheelError> {
+                let x = v
+                    .as_f64()
+                    .ok_or_else(|| HandwheelError::invalid(key, format!("must be a number, got {v}")))?;
+                if !x.is_finite() {
+                    return Err(HandwheelError::invalid(key, "must be a finite number"));
+                }
+                Ok(Some(x))
+            };
+            let text = || -> Result<Option<String>, HandwheelError> {
+                v.as_str()
+                    .map(|s| Some(s.to_string()))
+                    .ok_or_else(|| HandwheelError::invalid(key, format!("must be a string, got {v}")))
+            };
+            match key.as_str() {
+                "scenario" => p.scenario = text()?,
+                "plant" => p.plant = text()?,
+                "criterion" => p.criterion = text()?,
+                "speed_m_s" => p.speed_m_s = number()?,
+                "duration_s" => p.duration_s = number()?,
+                "grip_deg" => p.grip_deg = number()?,
+                "q" => p.q = number()?,
+                "r" => p.r = number()?,
+                "w1" => p.w1 = number()?,
+                "w2" => p.w2 = number()?,
+                "kp" => p.kp = number()?,
+                "kd" => p.kd = number()?,
+                "mpc_apply_moves" => {
+                    let n = v.as_u64().ok_or_else(|| {
+                        HandwheelError::invalid(key, format!("must be a whole number (1 or 2), got {v}"))
+                    })?;
+                    p.mpc_apply_moves = Some(n as usize);
+                }
+                "elbow_wrap" => {
+                    p.elbow_wrap = Some(v.as_bool().ok_or_else(|| {
+                        HandwheelError::invalid(key, format!("must be true or false, got {v}"))
+                    })?)
+                }
+                other => {
+                    return Err(HandwheelError::invalid(
+                        other,
+                        "unknown parameter (see GET /api/params for the list)",
+                    ))
+                }
+            }
+        }
+        Ok(p)
+    }
+}

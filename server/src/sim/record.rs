@@ -1,7 +1,7 @@
 //! What one control interval leaves behind (a row of the CSV, a frame of the stream), and
 //! the run's summary (design.md: summary.json).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::model::{Model, ELBOW, N_JOINTS, N_MUSCLES, SHOULDER_Y, SHOULDER_Z};
 
@@ -67,7 +67,7 @@ impl StepRecord {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PeakTorques {
     pub elbow: f64,
     pub shoulder_z: f64,
@@ -75,7 +75,7 @@ pub struct PeakTorques {
 }
 
 /// design.md's summary.json, plus the co-contraction index.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub scenario: String,
     pub plant: String,

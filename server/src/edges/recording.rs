@@ -1,0 +1,347 @@
+//! Rerun recordings (design.md): one `.rrd` per run, written with the `rerun` SDK under a
+//! temporary name and renamed when complete, and read back with the rerun crates for
+//! replay (no side file).
+//!
+//! Contents: the arm's segments (thick line strips) and joints, the 14 muscles as line
+//! strips coloured by activation, the wheel (rim, spokes, grip point), the road (lane
+//! lines, desired path), the car's pose, every signal of the CSV (plus the car's x and
+//! yaw) as a scalar series under `signals/NAME` on the `sim_time` timeline, the run's
+//! parameters as a text document, and a blueprint for the Rerun Viewer.
+
+use std::path::{Path, PathBuf};
+
+use rerun::blueprint::{Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
+
+use super::protocol::{Frame, Meta};
+use crate::sim::RunParams;
+use crate::HandwheelError;
+
+/// The application id the recordings carry.
+pub const APPLICATION_ID: &str = "handwheel";
+/// The timeline of simulated time.
+pub const TIMELINE: &str = "sim_time";
+
+fn rr_err(e: impl std::fmt::Display) -> HandwheelError {
+    HandwheelError::Io(format!("rerun: {e}"))
+}
+
+/// A perceptual colour map (viridis, five stops, linear in between) for activation 0..1.
+pub fn viridis(x: f64) -> [u8; 3] {
+    const STOPS: [[f64; 3]; 5] = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let s = x.clamp(0.0, 1.0) * 4.0;
+    let i = (s.floor() as usize).min(3);
+    let f = s - i as f64;
+    std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)
+}
+
+fn p32(p: &[f64; 3]) -> [f32; 3] {
+    [p[0] as f32, p[1] as f32, p[2] as f32]
+}
+
+/// A recording being written.
+pub struct RecordingWriter {
+    rec: rerun::RecordingStream,
+    tmp_path: PathBuf,
+    final_path: PathBuf,
+    signal_paths: Vec<String>,
+    meta: Meta,
+}
+
+impl RecordingWriter {
+    /// Start `dir/NAME.rrd` (written as `dir/.NAME.rrd.tmp` until finished).
+    pub fn create(dir: &Path, name: &str, meta: &Meta) -> Result<Self, HandwheelError> {
+        std::fs::create_dir_all(dir)?;
+        let final_path = dir.join(name);
+        let tmp_path = dir.join(format!(".{name}.tmp"));
+        let rec = rerun::RecordingStreamBuilder::new(APPLICATION_ID)
+            .recording_id(name.trim_end_matches(".rrd"))
+            .save(&tmp_path)
+            .map_err(rr_err)?;
+        let blueprint = Blueprint::new(Horizontal::new([
+            Spatial3DView::new("Arm and wheel").with_origin("/arm").into(),
+            Vertical::new([
+                Spatial3DView::new("Road").with_origin("/road").into(),
+                TimeSeriesView::new("Signals").with_origin("/signals").into(),
+            ])
+            .into(),
+        ]));
+        blueprint
+            .send(&rec, BlueprintActivation::default())
+            .map_err(rr_err)?;
+        let writer = Self {
+            rec,
+            tmp_path,
+            final_path,
+            signal_paths: meta.signal_names.iter().map(|n| format!("signals/{n}")).collect(),
+            meta: meta.clone(),
+        };
+        writer.log_static()?;
+        Ok(writer)
+    }
+
+    fn log_static(&self) -> Result<(), HandwheelError> {
+        let m = &self.meta;
+        let params = serde_json::to_string(&m.params).map_err(|e| HandwheelError::Io(e.to_string()))?;
+        self.rec
+            .log_static("meta/params", &rerun::TextDocument::new(params))
+            .map_err(rr_err)?;
+        // The road: lane lines and the desired path.
+        let length = m.desired_path.last().map_or(100.0, |p| p[0]) as f32;
+        let half = 0.5 * m.lane_width_m as f32;
+        let lanes: Vec<Vec<[f32; 3]>> = [-half, half, half + m.lane_width_m as f32 * 1.0 + half]
+            .iter()
+            .map(|y| vec![[0.0, *y, 0.0], [length, *y, 0.0]])
+            .collect();
+        self.rec
+            .log_static(
+                "road/lanes",
+                &rerun::LineStrips3D::new(lanes).with_colors([[230u8, 230, 230]]),
+            )
+            .map_err(rr_err)?;
+        let desired: Vec<[f32; 3]> = m
+            .desired_path
+            .iter()
+            .map(|p| [p[0] as f32, p[1] as f32, 0.01])
+            .collect();
+        self.rec
+            .log_static(
+                "road/desired",
+                &rerun::LineStrips3D::new([desired]).with_colors([[40u8, 120, 255]]),
+            )
+            .map_err(rr_err)?;
+        self.rec
+            .log_static(
+                "road/car/body",
+                &rerun::Boxes3D::from_centers_and_half_sizes([(0.0, 0.0, 0.7)], [(1.8, 0.8, 0.7)])
+                    .with_colors([[200u8, 60, 60]]),
+            )
+            .map_err(rr_err)?;
+        // The wheel's rim (it turns about its own axis, so it is static).
+        let c = m.wheel_centre_m;
+        let axis = m.wheel_axis;
+        let (u, v) = rim_basis(&axis);
+        let rim: Vec<[f32; 3]> = (0..=64)
+            .map(|k| {
+                let a = k as f64 / 64.0 * std::f64::consts::TAU;
+                let r = m.wheel_radius_m;
+                p32(&std::array::from_fn(|i| {
+                    c[i] + r * (a.cos() * u[i] + a.sin() * v[i])
+                }))
+            })
+            .collect();
+        self.rec
+            .log_static(
+                "arm/wheel/rim",
+                &rerun::LineStrips3D::new([rim])
+                    .with_radii([0.012f32])
+                    .with_colors([[60u8, 60, 60]]),
+            )
+            .map_err(rr_err)?;
+        Ok(())
+    }
+
+    /// Log one frame at its simulated time.
+    pub fn log_frame(&self, frame: &Frame) -> Result<(), HandwheelError> {
+        let rec = &self.rec;
+        rec.set_duration_secs(TIMELINE, frame.t);
+        let (s, e, w) = (p32(&frame.shoulder), p32(&frame.elbow), p32(&frame.wrist));
+        rec.log(
+            "arm/segments",
+            &rerun::LineStrips3D::new([vec![s, e], vec![e, w]])
+                .with_radii([0.03f32, 0.025])
+                .with_colors([[230u8, 200, 170], [220, 190, 160]]),
+        )
+        .map_err(rr_err)?;
+        rec.log(
+            "arm/joints",
+            &rerun::Points3D::new([s, e, w]).with_radii([0.035f32]),
+        )
+        .map_err(rr_err)?;
+        let strips: Vec<Vec<[f32; 3]>> = frame
+            .muscle_paths
+            .iter()
+            .map(|p| p.iter().map(p32).collect())
+            .collect();
+        let colors: Vec<[u8; 3]> = frame.activations.iter().map(|a| viridis(*a)).collect();
+        rec.log(
+            "arm/muscles",
+            &rerun::LineStrips3D::new(strips)
+                .with_colors(colors)
+                .with_radii([0.006f32])
+                .with_labels(self.meta.muscle_names.clone()),
+        )
+        .map_err(rr_err)?;
+        // Spokes and the grip point turn with the wheel.
+        let c = self.meta.wheel_centre_m;
+        let (u, v) = rim_basis(&self.meta.wheel_axis);
+        let r = self.meta.wheel_radius_m;
+        let point = |a: f64| {
+            p32(&std::array::from_fn(|i| {
+                c[i] + r * (a.cos() * u[i] + a.sin() * v[i])
+            }))
+        };
+        // u points to 12 o'clock at zero wheel angle, v to 9 o'clock.
+        let th = frame.wheel_angle_rad;
+        let spokes: Vec<Vec<[f32; 3]>> = [0.5, 1.5 + 0.33, 1.5 - 0.33 + 1.0]
+            .iter()
+            .map(|k| vec![p32(&c), point(th + k * std::f64::consts::PI)])
+            .collect();
+        rec.log(
+            "arm/wheel/spokes",
+            &rerun::LineStrips3D::new(spokes).with_radii([0.008f32]),
+        )
+        .map_err(rr_err)?;
+        rec.log(
+            "arm/wheel/grip",
+            &rerun::Points3D::new([w])
+                .with_radii([0.02f32])
+                .with_colors([[255u8, 140, 0]]),
+        )
+        .map_err(rr_err)?;
+        let [x, y, yaw] = frame.car;
+        rec.log(
+            "road/car",
+            &rerun::Transform3D::from_translation_rotation(
+                [x as f32, y as f32, 0.0],
+                rerun::RotationAxisAngle::new([0.0f32, 0.0, 1.0], rerun::Angle::from_radians(yaw as f32)),
+            ),
+        )
+        .map_err(rr_err)?;
+        rec.log(
+            "road/driven",
+            &rerun::Points3D::new([[x as f32, y as f32, 0.02]]).with_radii([0.15f32]),
+        )
+        .map_err(rr_err)?;
+        for (path, value) in self.signal_paths.iter().zip(&frame.signals) {
+            rec.log(path.as_str(), &rerun::Scalars::new([*value]))
+                .map_err(rr_err)?;
+        }
+        Ok(())
+    }
+
+    /// Store the run's summary (a text document in the recording), then finish.
+    pub fn finish_with_summary(self, summary: &crate::sim::Summary) -> Result<PathBuf, HandwheelError> {
+        let text = serde_json::to_string(summary).map_err(|e| HandwheelError::Io(e.to_string()))?;
+        self.rec
+            .log_static("meta/summary", &rerun::TextDocument::new(text))
+            .map_err(rr_err)?;
+        self.finish()
+    }
+
+    /// Flush, close and rename to the final name.
+    pub fn finish(self) -> Result<PathBuf, HandwheelError> {
+        self.rec.flush_blocking().map_err(rr_err)?;
+        drop(self.rec);
+        std::fs::rename(&self.tmp_path, &self.final_path)?;
+        Ok(self.final_path)
+    }
+
+    /// Throw the partial file away.
+    pub fn discard(self) {
+        drop(self.rec);
+        let _ = std::fs::remove_file(&self.tmp_path);
+    }
+}
+
+/// Two unit vectors spanning the wheel's plane: 12 o'clock at zero angle, then 9 o'clock
+/// (a positive wheel angle turns 12 o'clock toward 9).
+fn rim_basis(axis: &[f64; 3]) -> ([f64; 3], [f64; 3]) {
+    // 12 o'clock: up in the wheel plane (perpendicular to the axis, in the x-z plane).
+    let up = [-axis[2], 0.0, -axis[0]];
+    let up = if up[2] < 0.0 { [-up[0], -up[1], -up[2]] } else { up };
+    let n = (up[0] * up[0] + up[2] * up[2]).sqrt();
+    let up = [up[0] / n, 0.0, up[2] / n];
+    // 9 o'clock = axis x up (rotating 12 o'clock by +90 deg about the axis).
+    let left = [
+        axis[1] * up[2] - axis[2] * up[1],
+        axis[2] * up[0] - axis[0] * up[2],
+        axis[0] * up[1] - axis[1] * up[0],
+    ];
+    (up, left)
+}
+
+/// What a recording holds that a replay needs: the parameters and the signal rows.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordedRun {
+    pub params: RunParams,
+    pub summary: Option<crate::sim::Summary>,
+    /// Rows in time order, columns in `protocol::signal_names` order.
+    pub rows: Vec<Vec<f64>>,
+}
+
+/// Read a recording back with the rerun crates (re_log_encoding's decoder, chunks).
+pub fn read_recording(path: &Path, signal_names: &[String]) -> Result<RecordedRun, HandwheelError> {
+    use rerun::log::{Chunk, LogMsg};
+    let file =
+        std::fs::File::open(path).map_err(|e| HandwheelError::Io(format!("{}: {e}", path.display())))?;
+    let reader = std::io::BufReader::new(file);
+    let mut series: Vec<Vec<(i64, f64)>> = vec![Vec::new(); signal_names.len()];
+    let mut params: Option<RunParams> = None;
+    let mut summary: Option<crate::sim::Summary> = None;
+    let timeline = rerun::TimelineName::from_static_str(TIMELINE);
+    for msg in re_log_encoding::DecoderApp::decode_lazy(reader) {
+        let msg = msg.map_err(rr_err)?;
+        let LogMsg::ArrowMsg(store, arrow) = msg else {
+            continue;
+        };
+        if store.kind() != rerun::StoreKind::Recording {
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow).map_err(rr_err)?;
+        let entity = chunk.entity_path().to_string();
+        let entity = entity.trim_start_matches('/');
+        if entity == "meta/params" || entity == "meta/summary" {
+            for descr in chunk.component_descriptors() {
+                if descr.component.as_str().ends_with("text") {
+                    for text in chunk.iter_slices::<String>(descr.component) {
+                        let Some(t) = text.first() else { continue };
+                        let bad = |e: serde_json::Error| {
+                            HandwheelError::Io(format!("{}: {entity}: {e}", path.display()))
+                        };
+                        if entity == "meta/params" {
+                            params = Some(serde_json::from_str(t.as_str()).map_err(bad)?);
+                        } else {
+                            summary = Some(serde_json::from_str(t.as_str()).map_err(bad)?);
+                        }
+                    }
+                }
+            }
+            continue;
+        }
+        let Some(name) = entity.strip_prefix("signals/") else {
+            continue;
+        };
+        let Some(col) = signal_names.iter().position(|n| n == name) else {
+            continue;
+        };
+        for descr in chunk.component_descriptors() {
+            if !descr.component.as_str().ends_with("scalars") {
+                continue;
+            }
+            let times = chunk.iter_component_indices(timeline, descr.component);
+            for ((time, _), values) in times.zip(chunk.iter_slices::<f64>(descr.component)) {
+                if let Some(v) = values.first() {
+                    series[col].push((time.as_i64(), *v));
+                }
+            }
+        }
+    }
+    let params = params
+        .ok_or_else(|| HandwheelError::Io(format!("{}: no meta/params in the recording", path.display())))?;
+    for s in series.iter_mut() {
+        s.sort_by_key(|(t, _)| *t);
+    }
+    let n = series.iter().map(|s| s.len()).min().unwrap_or(0);
+    let rows = (0..n).map(|k| series.iter().map(|s| s[k].1).collect()).collect();
+    Ok(RecordedRun {
+        params,
+        summary,
+        rows,
+    })
+}

@@ -1,0 +1,154 @@
+//! The HTTP endpoints. Errors are JSON `{"field": ..., "message": ...}` with a 4xx/5xx
+//! status; the server keeps serving.
+
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use axum::body::Bytes;
+use axum::extract::{Path, State};
+use axum::http::{header, StatusCode};
+use axum::response::{Html, IntoResponse, Response};
+use axum::Json;
+use serde_json::json;
+
+use super::limits::MAX_SERVER_RUN_S;
+use super::{recording_path, runner, AppState};
+use crate::edges::protocol::Playback;
+use crate::sim::{ParamsPatch, RunParams, PARAM_SPECS};
+use crate::HandwheelError;
+
+pub const INDEX_HTML: &str = include_str!("../../../../assets/web/index.html");
+
+/// A JSON error response.
+pub fn error_response(status: u16, e: &HandwheelError) -> Response {
+    let (field, message) = match e {
+        HandwheelError::InvalidParameter { field, message } => (field.clone(), message.clone()),
+        HandwheelError::Numerical { .. } => ("simulation".to_string(), e.to_string()),
+        other => ("server".to_string(), other.to_string()),
+    };
+    let status = StatusCode::from_u16(status).unwrap_or(StatusCode::INTERNAL_SERVER_ERROR);
+    (status, Json(json!({ "field": field, "message": message }))).into_response()
+}
+
+pub async fn index() -> Html<&'static str> {
+    Html(INDEX_HTML)
+}
+
+pub async fn healthz() -> &'static str {
+    "ok"
+}
+
+/// Every parameter: default, range, unit, description, from the validator's own table.
+pub async fn params(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
+    let defaults = RunParams::defaults(&state.model);
+    let numeric: Vec<_> = PARAM_SPECS
+        .iter()
+        .map(|s| {
+            let max = if s.name == "duration_s" {
+                s.max.min(MAX_SERVER_RUN_S)
+            } else {
+                s.max
+            };
+            json!({"name": s.name, "unit": s.unit, "min": s.min, "max": max,
+                   "default": defaults.numeric(s.name), "description": s.description})
+        })
+        .collect();
+    Json(json!({
+        "numeric": numeric,
+        "choices": [
+            {"name": "scenario", "values": ["lane-change", "sine"], "default": defaults.scenario.as_str(),
+             "description": "Manoeuvre"},
+            {"name": "plant", "values": ["vehicle", "internal"], "default": defaults.plant.as_str(),
+             "description": "What the wheel steers: the high-fidelity car or the Appendix-B bicycle with Eq. 2"},
+            {"name": "criterion", "values": ["reaction", "torque"], "default": defaults.criterion.as_str(),
+             "description": "Effort index of torque sharing: wrist reaction (Eq. 4) or joint torques (Eq. 5)"},
+        ],
+        "booleans": [
+            {"name": "elbow_wrap", "default": defaults.elbow_wrap,
+             "description": "Wrap the triceps heads and anconeus over an elbow cylinder"}
+        ],
+    }))
+}
+
+/// Validate a parameter object against the library's table and the server's limits.
+pub fn validate_params(state: &AppState, value: &serde_json::Value) -> Result<RunParams, HandwheelError> {
+    let patch = ParamsPatch::from_json(value)?;
+    let params = RunParams::from_patch(&state.model, &patch)?;
+    if params.duration_s > MAX_SERVER_RUN_S {
+        return Err(HandwheelError::invalid(
+            "duration_s",
+            format!(
+                "{} s is longer than the server's limit of {MAX_SERVER_RUN_S} s",
+                params.duration_s
+            ),
+        ));
+    }
+    Ok(params)
+}
+
+/// `POST /api/runs`: run to completion, return the summary and the recording's name.
+pub async fn post_run(State(state): State<Arc<AppState>>, body: Bytes) -> Response {
+    let value: serde_json::Value = match serde_json::from_slice(&body) {
+        Ok(v) => v,
+        Err(e) => return error_response(400, &HandwheelError::invalid("body", format!("not JSON: {e}"))),
+    };
+    let params = match validate_params(&state, &value) {
+        Ok(p) => p,
+        Err(e) => return error_response(400, &e),
+    };
+    let Ok(permit) = state.run_slots.clone().try_acquire_owned() else {
+        return error_response(
+            503,
+            &HandwheelError::invalid("runs", "too many concurrent runs; try again shortly"),
+        );
+    };
+    let worker = state.clone();
+    let result = tokio::task::spawn_blocking(move || {
+        let _permit = permit;
+        runner::run(&worker, &params, Playback::Max, &AtomicBool::new(false), |_| true)
+    })
+    .await;
+    match result {
+        Ok(Ok((summary, recording))) => {
+            Json(json!({ "summary": summary, "recording": recording })).into_response()
+        }
+        Ok(Err(e)) => error_response(500, &e),
+        Err(e) => error_response(500, &HandwheelError::Io(format!("run task failed: {e}"))),
+    }
+}
+
+pub async fn list_recordings(State(state): State<Arc<AppState>>) -> Response {
+    let mut list = Vec::new();
+    if let Ok(dir) = std::fs::read_dir(&state.recordings_dir) {
+        for entry in dir.flatten() {
+            let name = entry.file_name().to_string_lossy().to_string();
+            if super::valid_recording_name(&name) {
+                let bytes = entry.metadata().map_or(0, |m| m.len());
+                list.push(json!({ "name": name, "bytes": bytes }));
+            }
+        }
+    }
+    list.sort_by(|a, b| a["name"].as_str().cmp(&b["name"].as_str()));
+    Json(json!({ "recordings": list })).into_response()
+}
+
+pub async fn download_recording(State(state): State<Arc<AppState>>, Path(name): Path<String>) -> Response {
+    let path = match recording_path(&state, &name) {
+        Ok(p) => p,
+        Err((status, e)) => return error_response(status, &e),
+    };
+    match tokio::fs::read(&path).await {
+        Ok(bytes) => (
+            [
+                (header::CONTENT_TYPE, "application/octet-stream".to_string()),
+                (
+                    header::CONTENT_DISPOSITION,
+                    format!("attachment; filename=\"{name}\""),
+                ),
+            ],
+            bytes,
+        )
+            .into_response(),
+        Err(e) => error_response(500, &HandwheelError::Io(e.to_string())),
+    }
+}

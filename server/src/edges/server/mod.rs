@@ -1,0 +1,140 @@
+//! `handwheel serve`: the studio's back end (design.md). An axum + tokio server on
+//! loopback by default: the studio page, the parameter table, runs to completion over
+//! HTTP, every run streamed over `/ws` and recorded as a Rerun `.rrd`, stored recordings
+//! listed, downloaded and replayed. Limits: [`limits`].
+
+pub mod http;
+pub mod limits;
+pub mod runner;
+pub mod ws;
+
+use std::net::SocketAddr;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use axum::extract::DefaultBodyLimit;
+use axum::routing::{get, post};
+use axum::Router;
+use tokio::sync::Semaphore;
+
+use crate::model::Model;
+use crate::HandwheelError;
+
+/// What every handler shares.
+pub struct AppState {
+    pub model: Model,
+    pub recordings_dir: PathBuf,
+    pub run_slots: Arc<Semaphore>,
+    pub ws_slots: Arc<Semaphore>,
+    shutdown: AtomicBool,
+}
+
+impl AppState {
+    pub fn new(model: Model, recordings_dir: PathBuf) -> Self {
+        Self {
+            model,
+            recordings_dir,
+            run_slots: Arc::new(Semaphore::new(limits::MAX_CONCURRENT_RUNS)),
+            ws_slots: Arc::new(Semaphore::new(limits::MAX_WS_CLIENTS)),
+            shutdown: AtomicBool::new(false),
+        }
+    }
+
+    pub fn shutting_down(&self) -> bool {
+        self.shutdown.load(Ordering::Relaxed)
+    }
+
+    /// Ask every run to finish now (their recordings are completed, shorter).
+    pub fn begin_shutdown(&self) {
+        self.shutdown.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The router with every endpoint of design.md.
+pub fn router(state: Arc<AppState>) -> Router {
+    Router::new()
+        .route("/", get(http::index))
+        .route("/healthz", get(http::healthz))
+        .route("/api/params", get(http::params))
+        .route("/api/runs", post(http::post_run))
+        .route("/api/recordings", get(http::list_recordings))
+        .route("/api/recordings/{name}", get(http::download_recording))
+        .route("/ws", get(ws::upgrade))
+        .layer(DefaultBodyLimit::max(limits::MAX_MESSAGE_BYTES))
+        .with_state(state)
+}
+
+/// Bind and serve until SIGINT or SIGTERM; then let runs finish their recordings.
+pub async fn serve(addr: SocketAddr, recordings_dir: PathBuf) -> Result<(), HandwheelError> {
+    std::fs::create_dir_all(&recordings_dir)?;
+    let model = Model::paper()?;
+    let state = Arc::new(AppState::new(model, recordings_dir.clone()));
+    let listener = tokio::net::TcpListener::bind(addr).await?;
+    let local = listener.local_addr()?;
+    tracing::info!(%local, recordings = %recordings_dir.display(), "handwheel studio listening");
+    println!(
+        "handwheel studio on http://{local}/ (recordings in {})",
+        recordings_dir.display()
+    );
+    let for_signal = state.clone();
+    axum::serve(listener, router(state))
+        .with_graceful_shutdown(async move {
+            shutdown_signal().await;
+            tracing::info!("shutting down: finishing in-flight recordings");
+            for_signal.begin_shutdown();
+        })
+        .await?;
+    Ok(())
+}
+
+async fn shutdown_signal() {
+    let ctrl_c = async {
+        let _ = tokio::signal::ctrl_c().await;
+    };
+    #[cfg(unix)]
+    let term = async {
+        if let Ok(mut s) = tokio::signal::unix::signal(tokio::signal::unix::SignalKind::terminate()) {
+            s.recv().await;
+        }
+    };
+    #[cfg(not(unix))]
+    let term = std::future::pending::<()>();
+    tokio::select! {
+        _ = ctrl_c => {},
+        _ = term => {},
+    }
+}
+
+/// A recording name is safe when it is a plain file name ending `.rrd`.
+pub fn valid_recording_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= limits::MAX_RECORDING_NAME
+        && name.ends_with(".rrd")
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+        && !name.contains("..")
+}
+
+/// The path of a stored recording, or an error naming the field `recording`.
+pub fn recording_path(state: &AppState, name: &str) -> Result<PathBuf, (u16, HandwheelError)> {
+    if !valid_recording_name(name) {
+        return Err((
+            400,
+            HandwheelError::invalid(
+                "recording",
+                "must be a file name of letters, digits, '-', '_', '.' ending in .rrd, inside the recordings folder",
+            ),
+        ));
+    }
+    let path = state.recordings_dir.join(name);
+    if !path.is_file() {
+        return Err((
+            404,
+            HandwheelError::invalid("recording", format!("no recording named {name}")),
+        ));
+    }
+    Ok(path)
+}

@@ -1,0 +1,129 @@
+//! A run or a replay, on a blocking thread, sending its messages to a sink. The sink
+//! returns false when nobody listens any more; the run then stops as if asked to.
+//!
+//! Back-pressure: the sink of a WebSocket blocks when that connection's buffer
+//! ([`super::limits::FRAME_BUFFER`] frames) is full, so a slow client slows its own
+//! simulation only; nothing is dropped. Other runs are on other threads.
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::time::{Duration, Instant};
+
+use super::AppState;
+use crate::edges::protocol::{self, Playback, ServerMessage};
+use crate::edges::recording::{read_recording, RecordingWriter};
+use crate::sim::{RunParams, Simulation, Summary};
+use crate::HandwheelError;
+
+static RUN_COUNTER: AtomicU64 = AtomicU64::new(0);
+
+/// A fresh recording name: `run-<unix ms>-<counter>.rrd`.
+pub fn new_recording_name() -> String {
+    let ms = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_millis());
+    format!("run-{ms}-{}.rrd", RUN_COUNTER.fetch_add(1, Ordering::Relaxed))
+}
+
+fn pace(started: Instant, t: f64, playback: Playback) {
+    if let Playback::Paced { factor } = playback {
+        let due = Duration::from_secs_f64((t / factor).max(0.0));
+        let elapsed = started.elapsed();
+        if due > elapsed {
+            std::thread::sleep(due - elapsed);
+        }
+    }
+}
+
+/// Simulate, record and stream one run. Returns the summary and the recording's name;
+/// a stop (or a vanished client) ends the run early with a valid, shorter recording.
+pub fn run(
+    state: &AppState,
+    params: &RunParams,
+    playback: Playback,
+    stop: &AtomicBool,
+    mut sink: impl FnMut(ServerMessage) -> bool,
+) -> Result<(Summary, String), HandwheelError> {
+    let model = &state.model;
+    let started = Instant::now();
+    let mut sim = Simulation::new(model, params)?;
+    let name = new_recording_name();
+    let meta = protocol::meta(model, params, sim.n_steps());
+    let writer = RecordingWriter::create(&state.recordings_dir, &name, &meta)?;
+    let mut listening = sink(ServerMessage::Meta(Box::new(meta)));
+    let mut records = Vec::with_capacity(sim.n_steps());
+    let mut failure = None;
+    while !sim.is_done() && listening && !stop.load(Ordering::Relaxed) && !state.shutting_down() {
+        let record = match sim.step() {
+            Ok(r) => r,
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        };
+        let frame = protocol::frame_from_signals(model, params, &protocol::signals_of(&record));
+        if let Err(e) = writer.log_frame(&frame) {
+            writer.discard();
+            return Err(e);
+        }
+        records.push(record);
+        pace(started, frame.t, playback);
+        listening = sink(ServerMessage::Frame(Box::new(frame)));
+    }
+    let summary = Summary::new(
+        model,
+        params,
+        &records,
+        started.elapsed().as_secs_f64(),
+        model.control.force_sharing.reserve_report_threshold_nm,
+    );
+    writer.finish_with_summary(&summary)?;
+    if let Some(e) = &failure {
+        sink(ServerMessage::Error {
+            field: "simulation".into(),
+            message: e.to_string(),
+        });
+    }
+    sink(ServerMessage::Done {
+        summary: Box::new(summary.clone()),
+        recording: name.clone(),
+    });
+    Ok((summary, name))
+}
+
+/// Stream a stored recording back, decoded with the rerun crates.
+pub fn replay(
+    state: &AppState,
+    path: &Path,
+    name: &str,
+    playback: Playback,
+    stop: &AtomicBool,
+    mut sink: impl FnMut(ServerMessage) -> bool,
+) -> Result<(), HandwheelError> {
+    let model = &state.model;
+    let names = protocol::signal_names(model);
+    let recorded = read_recording(path, &names)?;
+    let params = recorded.params;
+    let mut listening = sink(ServerMessage::Meta(Box::new(protocol::meta(
+        model,
+        &params,
+        recorded.rows.len(),
+    ))));
+    let started = Instant::now();
+    for row in &recorded.rows {
+        if !listening || stop.load(Ordering::Relaxed) || state.shutting_down() {
+            break;
+        }
+        let frame = protocol::frame_from_signals(model, &params, row);
+        pace(started, frame.t, playback);
+        listening = sink(ServerMessage::Frame(Box::new(frame)));
+    }
+    let summary = recorded
+        .summary
+        .ok_or_else(|| HandwheelError::Io(format!("{name}: no summary in the recording")))?;
+    sink(ServerMessage::Done {
+        summary: Box::new(summary),
+        recording: name.to_string(),
+    });
+    Ok(())
+}

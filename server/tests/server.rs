@@ -1,0 +1,370 @@
+//! The real server on an ephemeral loopback port, driven by a real WebSocket client
+//! (tokio-tungstenite) and plain HTTP/1.1 over TCP.
+
+#![cfg(feature = "server")]
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use futures_util::{SinkExt, StreamExt};
+use handwheel::edges::protocol::{self, Frame, ServerMessage};
+use handwheel::edges::recording::read_recording;
+use handwheel::edges::server::{router, AppState};
+use handwheel::model::Model;
+use handwheel::sim::{run, ParamsPatch, RunParams};
+use serde_json::{json, Value};
+use tokio::io::{AsyncReadExt, AsyncWriteExt};
+use tokio_tungstenite::tungstenite::Message;
+
+struct Server {
+    addr: std::net::SocketAddr,
+    dir: PathBuf,
+    model: Model,
+}
+
+async fn start(tag: &str) -> Server {
+    let dir = std::env::temp_dir().join(format!("handwheel-server-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = Model::paper().unwrap();
+    let state = Arc::new(AppState::new(model.clone(), dir.clone()));
+    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+    let addr = listener.local_addr().unwrap();
+    tokio::spawn(async move { axum::serve(listener, router(state)).await.unwrap() });
+    Server { addr, dir, model }
+}
+
+type Ws = tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
+
+async fn ws(server: &Server) -> Ws {
+    let (ws, _) = tokio_tungstenite::connect_async(format!("ws://{}/ws", server.addr))
+        .await
+        .unwrap();
+    ws
+}
+
+async fn send(ws: &mut Ws, v: Value) {
+    ws.send(Message::Text(v.to_string().into())).await.unwrap();
+}
+
+async fn next(ws: &mut Ws) -> ServerMessage {
+    loop {
+        let msg = tokio::time::timeout(std::time::Duration::from_secs(120), ws.next())
+            .await
+            .expect("a message within 120 s")
+            .expect("the connection stays open")
+            .unwrap();
+        if let Message::Text(t) = msg {
+            return serde_json::from_str(&t).unwrap();
+        }
+    }
+}
+
+/// Meta, frames, done (or the first error).
+async fn collect(ws: &mut Ws) -> (Vec<Frame>, Option<String>, Option<ServerMessage>) {
+    let mut frames = Vec::new();
+    loop {
+        match next(ws).await {
+            ServerMessage::Meta(_) => {}
+            ServerMessage::Frame(f) => frames.push(*f),
+            ServerMessage::Done { recording, .. } => return (frames, Some(recording), None),
+            e @ ServerMessage::Error { .. } => return (frames, None, Some(e)),
+        }
+    }
+}
+
+/// HTTP/1.1 request; returns (status, body).
+async fn http(server: &Server, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
+    let mut s = tokio::net::TcpStream::connect(server.addr).await.unwrap();
+    let req = format!(
+        "{method} {path} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    );
+    s.write_all(req.as_bytes()).await.unwrap();
+    let mut buf = Vec::new();
+    s.read_to_end(&mut buf).await.unwrap();
+    let split = buf.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+    let head = String::from_utf8_lossy(&buf[..split]).to_string();
+    let status = head.split_whitespace().nth(1).unwrap().parse().unwrap();
+    let mut body = buf[split + 4..].to_vec();
+    if head.to_lowercase().contains("transfer-encoding: chunked") {
+        body = dechunk(&body);
+    }
+    (status, body)
+}
+
+fn dechunk(mut b: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    loop {
+        let line = b.windows(2).position(|w| w == b"\r\n").unwrap();
+        let n = usize::from_str_radix(std::str::from_utf8(&b[..line]).unwrap().trim(), 16).unwrap();
+        if n == 0 {
+            return out;
+        }
+        out.extend_from_slice(&b[line + 2..line + 2 + n]);
+        b = &b[line + 4 + n..];
+    }
+}
+
+fn params(m: &Model, patch: Value) -> RunParams {
+    RunParams::from_patch(m, &ParamsPatch::from_json(&patch).unwrap()).unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
+    let server = start("run").await;
+    let mut c = ws(&server).await;
+    send(&mut c, json!({"type": "run", "params": {}})).await;
+    let (frames, recording, err) = collect(&mut c).await;
+    assert!(err.is_none(), "{err:?}");
+    let recording = recording.unwrap();
+
+    // The library's own run of the same parameters.
+    let p = params(&server.model, json!({}));
+    let lib = run(&server.model, &p).unwrap();
+    assert_eq!(frames.len(), lib.records.len());
+    for (f, r) in frames.iter().zip(&lib.records) {
+        assert_eq!(f.signals, protocol::signals_of(r), "frame at t = {}", f.t);
+    }
+
+    // The recording, read back with the rerun crates, holds the CSV's numbers exactly.
+    let names = protocol::signal_names(&server.model);
+    let rec = read_recording(&server.dir.join(&recording), &names).unwrap();
+    assert_eq!(rec.params, p);
+    assert_eq!(rec.rows.len(), lib.records.len());
+    for (row, r) in rec.rows.iter().zip(&lib.records) {
+        let csv = handwheel::edges::csv::row(r);
+        assert_eq!(&row[..csv.len()], &csv[..]);
+    }
+
+    // A replay streams the same frames.
+    send(&mut c, json!({"type": "replay", "recording": recording})).await;
+    let (replayed, _, err) = collect(&mut c).await;
+    assert!(err.is_none(), "{err:?}");
+    assert_eq!(replayed, frames);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn stop_mid_run_leaves_a_readable_shorter_recording() {
+    let server = start("stop").await;
+    let mut c = ws(&server).await;
+    send(
+        &mut c,
+        json!({"type": "run", "params": {"plant": "internal"}, "playback": {"mode": "paced", "factor": 1.0}}),
+    )
+    .await;
+    let mut seen = 0;
+    let recording = loop {
+        match next(&mut c).await {
+            ServerMessage::Frame(_) => {
+                seen += 1;
+                if seen == 20 {
+                    send(&mut c, json!({"type": "stop"})).await;
+                }
+            }
+            ServerMessage::Done { recording, summary } => {
+                assert!(
+                    summary.steps < 1000 && summary.steps >= 20,
+                    "{} steps",
+                    summary.steps
+                );
+                break recording;
+            }
+            ServerMessage::Meta(_) => {}
+            e => panic!("{e:?}"),
+        }
+    };
+    let rec = read_recording(
+        &server.dir.join(&recording),
+        &protocol::signal_names(&server.model),
+    )
+    .unwrap();
+    assert!(rec.rows.len() >= 20 && rec.rows.len() < 1000);
+    assert!(rec.summary.is_some());
+    // No temporary file is left.
+    assert!(std::fs::read_dir(&server.dir).unwrap().all(|e| !e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .ends_with(".tmp")));
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn twenty_clients_run_at_once() {
+    let server = Arc::new(start("twenty").await);
+    let mut tasks = Vec::new();
+    for k in 0..20 {
+        let server = server.clone();
+        tasks.push(tokio::spawn(async move {
+            let mut c = ws(&server).await;
+            send(
+                &mut c,
+                json!({"type": "run", "params": {"duration_s": 2.0, "grip_deg": 60.0 + k as f64}}),
+            )
+            .await;
+            let (frames, recording, err) = collect(&mut c).await;
+            assert!(err.is_none(), "{err:?}");
+            (frames.len(), recording.unwrap())
+        }));
+    }
+    let mut names = std::collections::HashSet::new();
+    for t in tasks {
+        let (n, name) = t.await.unwrap();
+        assert_eq!(n, 200);
+        names.insert(name);
+    }
+    assert_eq!(names.len(), 20, "twenty independent recordings");
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn bad_input_gets_clear_errors_while_a_good_run_completes() {
+    let server = start("bad").await;
+    let mut good = ws(&server).await;
+    send(
+        &mut good,
+        json!({"type": "run", "params": {"plant": "internal"}, "playback": {"mode": "paced", "factor": 5.0}}),
+    )
+    .await;
+
+    let cases: Vec<(Value, &str)> = vec![
+        (json!({"type": "run", "params": {"speed_m_s": 100}}), "speed_m_s"),
+        (
+            json!({"type": "run", "params": {"speed_m_s": "fast"}}),
+            "speed_m_s",
+        ),
+        (json!({"type": "run", "params": {"grip_deg": -1}}), "grip_deg"),
+        (json!({"type": "run", "params": {"grip_deg": 500}}), "grip_deg"),
+        (
+            json!({"type": "run", "params": {"duration_s": 100}}),
+            "duration_s",
+        ),
+        (json!({"type": "run", "params": {"duration_s": 0}}), "duration_s"),
+        (json!({"type": "run", "params": {"kp": 1e9}}), "kp"),
+        (json!({"type": "run", "params": {"kd": -1}}), "kd"),
+        (json!({"type": "run", "params": {"q": 0}}), "q"),
+        (json!({"type": "run", "params": {"w1": "x"}}), "w1"),
+        (
+            json!({"type": "run", "params": {"mpc_apply_moves": 3}}),
+            "mpc_apply_moves",
+        ),
+        (
+            json!({"type": "run", "params": {"mpc_apply_moves": 1.5}}),
+            "mpc_apply_moves",
+        ),
+        (
+            json!({"type": "run", "params": {"elbow_wrap": "yes"}}),
+            "elbow_wrap",
+        ),
+        (
+            json!({"type": "run", "params": {"scenario": "slalom"}}),
+            "scenario",
+        ),
+        (json!({"type": "run", "params": {"plant": "truck"}}), "plant"),
+        (
+            json!({"type": "run", "params": {"criterion": "effort"}}),
+            "criterion",
+        ),
+        (json!({"type": "run", "params": {"gripp_deg": 60}}), "gripp_deg"),
+        (json!({"type": "run", "params": [1, 2]}), "params"),
+        (json!({"type": "run", "params": {}, "extra": 1}), "extra"),
+        (
+            json!({"type": "run", "playback": {"mode": "paced", "factor": 1e9}}),
+            "playback.factor",
+        ),
+        (json!({"type": "run", "playback": {"mode": "warp"}}), "playback"),
+        (json!({"type": "fly"}), "type"),
+        (json!({"no_type": 1}), "type"),
+        (
+            json!({"type": "replay", "recording": "../../etc/passwd"}),
+            "recording",
+        ),
+        (json!({"type": "replay", "recording": "missing.rrd"}), "recording"),
+        (json!({"type": "replay"}), "recording"),
+    ];
+    let mut bad = ws(&server).await;
+    for (msg, field) in &cases {
+        send(&mut bad, msg.clone()).await;
+        match next(&mut bad).await {
+            ServerMessage::Error { field: f, message } => {
+                assert_eq!(&f, field, "{msg}: {message}");
+                assert!(!message.is_empty());
+            }
+            other => panic!("{msg}: expected an error, got {other:?}"),
+        }
+    }
+    // Not JSON, and an oversized message.
+    bad.send(Message::Text("{not json".into())).await.unwrap();
+    assert!(matches!(next(&mut bad).await, ServerMessage::Error { field, .. } if field == "message"));
+    bad.send(Message::Text(
+        format!("{{\"type\":\"run\",\"pad\":\"{}\"}}", "x".repeat(20_000)).into(),
+    ))
+    .await
+    .unwrap();
+    assert!(matches!(next(&mut bad).await, ServerMessage::Error { field, .. } if field == "message"));
+
+    // HTTP: bad bodies, names and missing files.
+    let (s, b) = http(&server, "POST", "/api/runs", r#"{"speed_m_s": -3}"#).await;
+    assert_eq!(s, 400);
+    assert_eq!(serde_json::from_slice::<Value>(&b).unwrap()["field"], "speed_m_s");
+    let (s, _) = http(&server, "POST", "/api/runs", "not json").await;
+    assert_eq!(s, 400);
+    let (s, b) = http(&server, "GET", "/api/recordings/..%2F..%2Fsecret.rrd", "").await;
+    assert!(s == 400 || s == 404, "{s}");
+    if s == 400 {
+        assert_eq!(serde_json::from_slice::<Value>(&b).unwrap()["field"], "recording");
+    }
+    let (s, _) = http(&server, "GET", "/api/recordings/nothing-here.rrd", "").await;
+    assert_eq!(s, 404);
+
+    // The good run was not disturbed.
+    let (frames, recording, err) = collect(&mut good).await;
+    assert!(err.is_none(), "{err:?}");
+    assert_eq!(frames.len(), 1000);
+    assert!(recording.is_some());
+    // And the server still answers.
+    assert_eq!(http(&server, "GET", "/healthz", "").await.0, 200);
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn http_endpoints() {
+    let server = start("http").await;
+    let (s, body) = http(&server, "GET", "/", "").await;
+    assert_eq!(s, 200);
+    assert!(String::from_utf8_lossy(&body).contains("handwheel studio"));
+    let (s, body) = http(&server, "GET", "/api/params", "").await;
+    assert_eq!(s, 200);
+    let p: Value = serde_json::from_slice(&body).unwrap();
+    for spec in handwheel::sim::PARAM_SPECS {
+        let entry = p["numeric"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|e| e["name"] == spec.name)
+            .unwrap();
+        assert_eq!(entry["unit"], spec.unit);
+        assert_eq!(entry["min"], spec.min);
+        assert!(entry["default"].is_number());
+    }
+    let (s, body) = http(
+        &server,
+        "POST",
+        "/api/runs",
+        r#"{"duration_s": 1.0, "criterion": "torque"}"#,
+    )
+    .await;
+    assert_eq!(s, 200, "{}", String::from_utf8_lossy(&body));
+    let r: Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(r["summary"]["steps"], 100);
+    assert_eq!(r["summary"]["criterion"], "torque");
+    let name = r["recording"].as_str().unwrap().to_string();
+    let (_, body) = http(&server, "GET", "/api/recordings", "").await;
+    let list: Value = serde_json::from_slice(&body).unwrap();
+    assert!(list["recordings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|e| e["name"] == name.as_str()));
+    let (s, bytes) = http(&server, "GET", &format!("/api/recordings/{name}"), "").await;
+    assert_eq!(s, 200);
+    assert_eq!(bytes, std::fs::read(server.dir.join(&name)).unwrap());
+}
