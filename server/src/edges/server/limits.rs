@@ -15,3 +15,5 @@ pub const MIN_PLAYBACK_FACTOR: f64 = 0.01;
 pub const MAX_PLAYBACK_FACTOR: f64 = 1000.0;
 /// Longest recording name (bytes).
 pub const MAX_RECORDING_NAME: usize = 128;
+/// How long a shutdown waits for runs to finish their recordings.
+pub const SHUTDOWN_GRACE: std::time::Duration = std::time::Duration::from_secs(10);

@@ -78,13 +78,22 @@ pub async fn serve(addr: SocketAddr, recordings_dir: PathBuf) -> Result<(), Hand
         recordings_dir.display()
     );
     let for_signal = state.clone();
-    axum::serve(listener, router(state))
+    axum::serve(listener, router(state.clone()))
         .with_graceful_shutdown(async move {
             shutdown_signal().await;
             tracing::info!("shutting down: finishing in-flight recordings");
             for_signal.begin_shutdown();
         })
         .await?;
+    // Upgraded WebSocket connections are not waited for by axum: wait until every run has
+    // finished its recording (each holds a run slot) and the connections said `done`.
+    let all = limits::MAX_CONCURRENT_RUNS as u32;
+    let drained = tokio::time::timeout(limits::SHUTDOWN_GRACE, state.run_slots.acquire_many(all)).await;
+    if drained.is_err() {
+        tracing::warn!("runs still in flight after the grace period; their partial files stay as .tmp");
+    }
+    tokio::time::sleep(std::time::Duration::from_millis(200)).await;
+    tracing::info!("stopped");
     Ok(())
 }
 

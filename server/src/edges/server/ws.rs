@@ -102,6 +102,13 @@ async fn connection(socket: WebSocket, state: Arc<AppState>) {
             }
         }
         if state.shutting_down() && !running.load(Ordering::Relaxed) {
+            // Deliver what the finished run left (its `done`), then close.
+            while let Ok(msg) = rx.try_recv() {
+                if !send(&mut out, &msg).await {
+                    break;
+                }
+            }
+            let _ = out.close().await;
             break;
         }
     }
