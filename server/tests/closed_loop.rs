@@ -30,12 +30,8 @@ fn ideal_path(m: &Model, scenario: Scenario, duration_s: f64) -> Vec<f64> {
     let mut mpc = Mpc::new(
         &m.bicycle,
         MpcConfig {
-            prediction_horizon: c.mpc.prediction_horizon,
-            control_horizon: c.mpc.control_horizon,
-            interval_s: dt,
-            q: c.mpc.q,
-            r: c.mpc.r,
             apply_moves: 1,
+            ..MpcConfig::from_model(m)
         },
     )
     .unwrap();

@@ -11,15 +11,7 @@ use handwheel::model::Model;
 use nalgebra::{DMatrix, DVector};
 
 fn config(m: &Model) -> MpcConfig {
-    let c = &m.control.mpc;
-    MpcConfig {
-        prediction_horizon: c.prediction_horizon,
-        control_horizon: c.control_horizon,
-        interval_s: m.control.timing.control_interval_s,
-        q: c.q,
-        r: c.r,
-        apply_moves: c.apply_moves,
-    }
+    MpcConfig::from_model(m)
 }
 
 /// Continuous bicycle integrated by fine RK4 with the input held.

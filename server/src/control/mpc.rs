@@ -25,6 +25,22 @@ pub struct MpcConfig {
     pub apply_moves: usize,
 }
 
+impl MpcConfig {
+    /// The model's MPC (assets/model/control.toml: Eq. 1 weights, horizons, the reading
+    /// of the control horizon) at its control interval.
+    pub fn from_model(model: &crate::model::Model) -> Self {
+        let c = &model.control;
+        Self {
+            prediction_horizon: c.mpc.prediction_horizon,
+            control_horizon: c.mpc.control_horizon,
+            interval_s: c.timing.control_interval_s,
+            q: c.mpc.q,
+            r: c.mpc.r,
+            apply_moves: c.mpc.apply_moves,
+        }
+    }
+}
+
 pub struct Mpc {
     config: MpcConfig,
     /// Phi (np x 4): free response of y to the initial state.

@@ -84,12 +84,10 @@ impl Simulation {
         let mpc = Mpc::new(
             &car,
             MpcConfig {
-                prediction_horizon: c.mpc.prediction_horizon,
-                control_horizon: c.mpc.control_horizon,
-                interval_s: control_dt,
                 q: params.q,
                 r: params.r,
                 apply_moves: params.mpc_apply_moves,
+                ..MpcConfig::from_model(model)
             },
         )?;
         let sw = &c.steering_internal_model;

@@ -24,7 +24,7 @@ use crate::model::car::chassis::{R, U, V, Y};
 use crate::model::car::vehicle_plant::VehiclePlant;
 use crate::model::plant::{InternalPlant, Plant};
 use crate::model::Model;
-use crate::sim::Manoeuvre;
+use crate::sim::{Manoeuvre, Scenario};
 use crate::HandwheelError;
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -169,19 +169,11 @@ pub fn lane_change_prediction(
     let mut mpc = Mpc::new(
         table4,
         MpcConfig {
-            prediction_horizon: c.mpc.prediction_horizon,
-            control_horizon: c.mpc.control_horizon,
-            interval_s: dt,
-            q: c.mpc.q,
-            r: c.mpc.r,
             apply_moves: 1,
+            ..MpcConfig::from_model(model)
         },
     )?;
-    let manoeuvre = Manoeuvre::LaneChange {
-        start_m: lc.start_m,
-        transition_m: lc.transition_m,
-        offset_m: lc.offset_m,
-    };
+    let manoeuvre = Manoeuvre::from_file(Scenario::LaneChange, &model.manoeuvres);
     let mut car = VehiclePlant::new(&model.car, speed, model.arm.gravity_m_s2);
     let mut bikes = [
         InternalPlant::new(identified, 0.0, 0.0, dt_sim),
