@@ -139,12 +139,8 @@ pub fn meta(model: &Model, params: &RunParams, n_frames: usize) -> Meta {
 /// A frame from its signals alone (as a live run has them and as a recording stores
 /// them), so that a replay rebuilds exactly the frames of the run.
 pub fn frame_from_signals(model: &Model, params: &RunParams, signals: &[f64]) -> Frame {
-    let col = |name: &str| -> usize {
-        signal_names(model)
-            .iter()
-            .position(|n| n == name)
-            .expect("a known signal")
-    };
+    let names = signal_names(model);
+    let col = |name: &str| -> usize { names.iter().position(|n| n == name).expect("a known signal") };
     let q: [f64; N_JOINTS] = {
         let mut q = [0.0; N_JOINTS];
         q[SHOULDER_Z] = signals[col("q_shoulder_z")];
