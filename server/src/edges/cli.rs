@@ -38,6 +38,16 @@ pub enum Command {
         #[arg(long)]
         rrd: bool,
     },
+    /// Run one simulation and write it as OpenSim 4 files to --out: arm.osim, motion.mot,
+    /// external_loads.xml + wheel_force.mot, joint_torques.sto, muscle_forces.sto.
+    #[command(name = "export-opensim", allow_negative_numbers = true)]
+    ExportOpensim {
+        #[command(flatten)]
+        options: RunOptions,
+        /// Output folder (created if missing).
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Start the studio: the sim server on --addr (loopback by default).
     #[cfg(feature = "server")]
     Serve {
@@ -346,6 +356,39 @@ pub fn main_with(cli: Cli) -> ExitCode {
                     ExitCode::from(1)
                 }
             }
+        }
+        Command::ExportOpensim { options, out } => {
+            let params = match options.to_params(&model) {
+                Ok(p) => p,
+                Err(e) => {
+                    report_error(&e);
+                    return ExitCode::from(2);
+                }
+            };
+            let output = match run(&model, &params) {
+                Ok(o) => o,
+                Err(e) => {
+                    report_error(&e);
+                    return ExitCode::from(2);
+                }
+            };
+            if let Err(e) = crate::edges::opensim::export(&model, &output, &out) {
+                report_error(&e);
+                return ExitCode::from(1);
+            }
+            println!(
+                "{} frames of {} / {} / {} written as OpenSim files -> {}",
+                output.records.len(),
+                output.summary.scenario,
+                output.summary.plant,
+                output.summary.criterion,
+                out.display()
+            );
+            if let Some(f) = &output.failure {
+                report_error(f);
+                return ExitCode::from(1);
+            }
+            ExitCode::SUCCESS
         }
         Command::Run { options, out, rrd } => {
             let params = match options.to_params(&model) {

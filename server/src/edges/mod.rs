@@ -2,6 +2,7 @@
 //!
 //! - [`csv`]: `timeseries.csv` (design.md: one row per 10 ms, exact header);
 //! - [`files`]: atomic writes (temporary name, then rename);
+//! - [`opensim`]: `export-opensim`, the run as OpenSim 4 model and data files;
 //! - [`protocol`]: the WebSocket messages shared with the viewer;
 //! - [`recording`]: Rerun recordings, written and read back (feature `recording`);
 //! - [`server`]: `handwheel serve`, HTTP and WebSocket (feature `server`);
@@ -12,6 +13,7 @@
 pub mod cli;
 pub mod csv;
 pub mod files;
+pub mod opensim;
 pub mod protocol;
 #[cfg(feature = "recording")]
 pub mod recording;

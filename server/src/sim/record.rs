@@ -21,12 +21,19 @@ pub struct StepRecord {
     /// Joint angles and rates, chain order (shoulder_z, shoulder_y, elbow).
     pub q_rad: [f64; N_JOINTS],
     pub qd_rad_s: [f64; N_JOINTS],
+    /// Joint accelerations at this state (closed chain: `qdd = G thetadd + H thetadot^2`).
+    pub qdd_rad_s2: [f64; N_JOINTS],
+    /// Wheel acceleration at this state.
+    pub theta_ddot_rad_s2: f64,
     /// Joint torques acting (muscles + reserves), chain order.
     pub tau_nm: [f64; N_JOINTS],
     /// Joint torques chosen by torque sharing (Eq. 3), chain order.
     pub tau_ref_nm: [f64; N_JOINTS],
     /// The wheel's force on the forearm at the wrist: axial, radial, tangential (Fig. 8).
     pub wrist_force_n: [f64; 3],
+    /// The same force in the torso frame (N), and the wrist centre where it acts (m).
+    pub wrist_force_torso_n: [f64; 3],
+    pub wrist_position_m: [f64; 3],
     /// Final muscle forces (reference + reflex, clamped).
     pub forces_n: [f64; N_MUSCLES],
     /// Reference muscle forces from force sharing (Eq. 6-8).
@@ -51,6 +58,7 @@ impl StepRecord {
             self.theta_des_rad,
             self.theta_rad,
             self.theta_dot_rad_s,
+            self.theta_ddot_rad_s2,
             self.steer_torque_nm,
             self.antagonist_moment_nm,
             self.agonist_moment_nm,
@@ -58,6 +66,9 @@ impl StepRecord {
         crate::math::all_finite(&scalars)
             && crate::math::all_finite(&self.q_rad)
             && crate::math::all_finite(&self.qd_rad_s)
+            && crate::math::all_finite(&self.qdd_rad_s2)
+            && crate::math::all_finite(&self.wrist_force_torso_n)
+            && crate::math::all_finite(&self.wrist_position_m)
             && crate::math::all_finite(&self.tau_nm)
             && crate::math::all_finite(&self.tau_ref_nm)
             && crate::math::all_finite(&self.wrist_force_n)

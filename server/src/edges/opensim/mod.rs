@@ -1,0 +1,186 @@
+//! `handwheel export-opensim`: a run as OpenSim 4 files (design.md), so that OpenSim's
+//! own tools can check handwheel's kinematics, muscle geometry and inverse dynamics.
+//!
+//! | file | what |
+//! |---|---|
+//! | `arm.osim` | the arm, its joints and the 14 muscles ([`osim_model`]) |
+//! | `motion.mot` | `shoulder_z, shoulder_y, elbow` over time (deg) |
+//! | `speeds.sto`, `accelerations.sto` | their rates (rad/s, rad/s^2), exact, for a solver check |
+//! | `external_loads.xml` + `wheel_force.mot` | the wheel's force on the hand at the wrist centre, torso frame |
+//! | `joint_torques.sto` | the joint torques acting (muscles + reserves), N m, ID's column names |
+//! | `muscle_forces.sto` | the 14 muscle forces (N) |
+//! | `muscle_lengths.sto`, `moment_arms_COORD.sto` | handwheel's muscle lengths and moment arms (m) |
+//! | `inverse_dynamics_setup.xml` | OpenSim's InverseDynamicsTool on the motion and the loads |
+
+pub mod osim_model;
+pub mod storage;
+
+use std::path::Path;
+
+use crate::edges::files::write_atomic;
+use crate::model::kinematics::ArmFrames;
+use crate::model::muscle_geometry::MuscleGeometry;
+use crate::model::{Model, JOINT_NAMES, N_JOINTS};
+use crate::sim::{RunOutput, StepRecord};
+use crate::HandwheelError;
+use storage::Storage;
+
+/// Name of the external force and the prefix of its data columns.
+pub const WHEEL_FORCE: &str = "wheel_force";
+
+fn table<'a>(
+    name: &'a str,
+    in_degrees: bool,
+    labels: Vec<String>,
+    records: &[StepRecord],
+    row: impl Fn(&StepRecord) -> Vec<f64>,
+) -> Storage<'a> {
+    Storage {
+        name,
+        in_degrees,
+        labels,
+        times_s: records.iter().map(|r| r.t_s).collect(),
+        rows: records.iter().map(row).collect(),
+    }
+}
+
+fn coordinate_labels() -> Vec<String> {
+    JOINT_NAMES.iter().map(|s| s.to_string()).collect()
+}
+
+fn external_loads_xml() -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8" ?>
+<!-- The steering wheel's force on the hand (wheel + hand on the forearm), at the wrist
+     centre, both in the torso (ground) frame. No torque: the wrist is a spherical joint. -->
+<OpenSimDocument Version="40000">
+  <ExternalLoads name="wheel_loads">
+    <objects>
+      <ExternalForce name="{WHEEL_FORCE}">
+        <applied_to_body>hand</applied_to_body>
+        <force_expressed_in_body>ground</force_expressed_in_body>
+        <point_expressed_in_body>ground</point_expressed_in_body>
+        <force_identifier>{WHEEL_FORCE}_v</force_identifier>
+        <point_identifier>{WHEEL_FORCE}_p</point_identifier>
+        <data_source_name>wheel_force.mot</data_source_name>
+      </ExternalForce>
+    </objects>
+    <groups />
+    <datafile>wheel_force.mot</datafile>
+  </ExternalLoads>
+</OpenSimDocument>
+"#
+    )
+}
+
+fn inverse_dynamics_setup_xml(first_s: f64, last_s: f64) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8" ?>
+<!-- Run in this folder: opensim-cmd run-tool inverse_dynamics_setup.xml -->
+<OpenSimDocument Version="40000">
+  <InverseDynamicsTool name="handwheel_id">
+    <results_directory>opensim_id</results_directory>
+    <model_file>arm.osim</model_file>
+    <time_range>{first_s} {last_s}</time_range>
+    <forces_to_exclude>Actuators</forces_to_exclude>
+    <external_loads_file>external_loads.xml</external_loads_file>
+    <coordinates_file>motion.mot</coordinates_file>
+    <lowpass_cutoff_frequency_for_coordinates>-1</lowpass_cutoff_frequency_for_coordinates>
+    <output_gen_force_file>inverse_dynamics.sto</output_gen_force_file>
+  </InverseDynamicsTool>
+</OpenSimDocument>
+"#
+    )
+}
+
+/// Write every file of the table above to `out`.
+pub fn export(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
+    let records = &output.records;
+    if records.is_empty() {
+        return Err(HandwheelError::numerical(
+            0.0,
+            "the run produced no frame to export",
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|e| HandwheelError::Io(format!("{}: {e}", out.display())))?;
+    let names = model.muscles.names();
+    let elbow_wrap = output.params.elbow_wrap;
+    let write = |file: &str, text: String| write_atomic(&out.join(file), text.as_bytes());
+
+    write("arm.osim", osim_model::osim_xml(model, elbow_wrap))?;
+    let degrees = |r: &StepRecord| r.q_rad.iter().map(|q| q.to_degrees()).collect();
+    write(
+        "motion.mot",
+        table("motion", true, coordinate_labels(), records, degrees).to_text(),
+    )?;
+    let speeds = |r: &StepRecord| r.qd_rad_s.to_vec();
+    write(
+        "speeds.sto",
+        table("speeds", false, coordinate_labels(), records, speeds).to_text(),
+    )?;
+    let accelerations = |r: &StepRecord| r.qdd_rad_s2.to_vec();
+    write(
+        "accelerations.sto",
+        table(
+            "accelerations",
+            false,
+            coordinate_labels(),
+            records,
+            accelerations,
+        )
+        .to_text(),
+    )?;
+
+    let mut force_labels = Vec::new();
+    for kind in ["v", "p"] {
+        for axis in ["x", "y", "z"] {
+            force_labels.push(format!("{WHEEL_FORCE}_{kind}{axis}"));
+        }
+    }
+    let force_row = |r: &StepRecord| [r.wrist_force_torso_n, r.wrist_position_m].concat();
+    write(
+        "wheel_force.mot",
+        table("wheel_force", false, force_labels, records, force_row).to_text(),
+    )?;
+    write("external_loads.xml", external_loads_xml())?;
+
+    let torque_labels = JOINT_NAMES.iter().map(|c| format!("{c}_moment")).collect();
+    let torques = |r: &StepRecord| r.tau_nm.to_vec();
+    write(
+        "joint_torques.sto",
+        table("joint_torques", false, torque_labels, records, torques).to_text(),
+    )?;
+    let muscle_labels: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    let forces = |r: &StepRecord| r.forces_n.to_vec();
+    write(
+        "muscle_forces.sto",
+        table("muscle_forces", false, muscle_labels.clone(), records, forces).to_text(),
+    )?;
+
+    let geometry: Vec<MuscleGeometry> = records
+        .iter()
+        .map(|r| MuscleGeometry::new(&model.muscles, &ArmFrames::new(&model.arm, r.q_rad), elbow_wrap))
+        .collect();
+    let geometry_table = |name: &'static str, value: &dyn Fn(&MuscleGeometry) -> Vec<f64>| Storage {
+        name,
+        in_degrees: false,
+        labels: muscle_labels.clone(),
+        times_s: records.iter().map(|r| r.t_s).collect(),
+        rows: geometry.iter().map(value).collect(),
+    };
+    write(
+        "muscle_lengths.sto",
+        geometry_table("muscle_lengths", &|g| g.lengths().to_vec()).to_text(),
+    )?;
+    for (j, coordinate) in JOINT_NAMES.iter().enumerate().take(N_JOINTS) {
+        write(
+            &format!("moment_arms_{coordinate}.sto"),
+            geometry_table("moment_arms", &|g| g.moment_arms[j].to_vec()).to_text(),
+        )?;
+    }
+    let (first, last) = (records[0].t_s, records[records.len() - 1].t_s);
+    write(
+        "inverse_dynamics_setup.xml",
+        inverse_dynamics_setup_xml(first, last),
+    )
+}

@@ -1,0 +1,110 @@
+//! handwheel checked by OpenSim itself: the real `handwheel export-opensim` writes a run,
+//! OpenSim 4.6 (from PyPI, in a private virtual environment that `tools/opensim/venv.sh`
+//! makes on first use) loads it, and `tools/opensim/check_export.py` reports OpenSim's
+//! muscle lengths, moment arms, body orientations and inverse dynamics against
+//! handwheel's. The tolerances are held here.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("handwheel-osim-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The python of the OpenSim virtual environment (created if missing).
+fn opensim_python() -> String {
+    let out = Command::new("bash")
+        .arg(root().join("tools/opensim/venv.sh"))
+        .output()
+        .expect("bash runs");
+    assert!(
+        out.status.success(),
+        "could not install OpenSim from PyPI into its virtual environment:\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap().trim().to_string()
+}
+
+/// Export a run with `args`, check it with OpenSim, return the report.
+fn export_and_check(name: &str, args: &[&str]) -> serde_json::Value {
+    let dir = scratch(name);
+    let export = dir.join("export");
+    let status = Command::new(env!("CARGO_BIN_EXE_handwheel"))
+        .arg("export-opensim")
+        .args(args)
+        .arg("--out")
+        .arg(&export)
+        .status()
+        .unwrap();
+    assert!(status.success(), "export-opensim failed");
+    let report = dir.join("report.json");
+    let out = Command::new(opensim_python())
+        .arg(root().join("tools/opensim/check_export.py"))
+        .arg(&export)
+        .args(["--poses", "12", "--json"])
+        .arg(&report)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "check_export.py failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&report).unwrap();
+    println!("{name}: {text}");
+    serde_json::from_str(&text).unwrap()
+}
+
+fn num(v: &serde_json::Value, path: &[&str]) -> f64 {
+    let mut x = v;
+    for p in path {
+        x = &x[*p];
+    }
+    x.as_f64()
+        .unwrap_or_else(|| panic!("{path:?} is not a number in {v}"))
+}
+
+#[test]
+fn opensim_agrees_with_handwheel_on_geometry_and_inverse_dynamics() {
+    // The default run: 10 s lane change with the high-fidelity car.
+    let r = export_and_check("straight", &[]);
+    assert_eq!(r["model"]["bodies"], 3);
+    assert_eq!(
+        r["model"]["coordinates"],
+        serde_json::json!(["shoulder_z", "shoulder_y", "elbow"])
+    );
+    assert_eq!(r["model"]["actuators"], 14);
+    assert_eq!(num(&r, &["geometry", "poses"]), 12.0);
+    // Straight lines: OpenSim and handwheel compute the same thing, to rounding.
+    assert!(num(&r, &["geometry", "max_length_error_m"]) < 1e-12);
+    assert!(num(&r, &["geometry", "max_moment_arm_error_m"]) < 1e-12);
+    assert!(num(&r, &["geometry", "max_rotation_error"]) < 1e-12);
+    // Inverse dynamics at handwheel's exact kinematics and wheel force, every frame.
+    assert_eq!(num(&r, &["inverse_dynamics_exact", "frames"]), 1000.0);
+    assert!(num(&r, &["inverse_dynamics_exact", "max_error_nm"]) < 1e-9);
+    assert!(num(&r, &["inverse_dynamics_exact", "peak_torque_nm"]) > 1.0);
+    // OpenSim's InverseDynamicsTool differentiates the 10 ms coordinates with splines:
+    // within 0.5 % of the peak joint torque, away from the run's first and last 0.2 s.
+    let peak = num(&r, &["inverse_dynamics_exact", "peak_torque_nm"]);
+    assert!(num(&r, &["inverse_dynamics_tool", "frames"]) > 900.0);
+    assert!(num(&r, &["inverse_dynamics_tool", "max_error_nm"]) < 0.005 * peak);
+    assert!(num(&r, &["inverse_dynamics_tool", "rms_error_nm"]) < 0.001 * peak);
+}
+
+#[test]
+fn opensim_wrap_cylinder_agrees_with_handwheel_elbow_wrap() {
+    let r = export_and_check("wrap", &["--plant", "internal", "--elbow-wrap", "true"]);
+    // OpenSim's WrapCylinder solves the helical path iteratively; handwheel's is the
+    // closed-form geodesic. Agreement to 0.1 mm in length and 0.2 mm in moment arm.
+    assert!(num(&r, &["geometry", "max_length_error_m"]) < 1e-4);
+    assert!(num(&r, &["geometry", "max_moment_arm_error_m"]) < 2e-4);
+    assert!(num(&r, &["inverse_dynamics_exact", "max_error_nm"]) < 1e-9);
+}
