@@ -368,3 +368,32 @@ async fn http_endpoints() {
     assert_eq!(s, 200);
     assert_eq!(bytes, std::fs::read(server.dir.join(&name)).unwrap());
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn the_report_is_built_and_served_by_the_studio() {
+    let server = start("report").await;
+    let (s, body) = http(&server, "GET", "/report/report.html", "").await;
+    assert_eq!(s, 404, "no report before it is built");
+    assert!(String::from_utf8_lossy(&body).contains("POST /api/report"));
+    let (s, body) = http(&server, "POST", "/api/report", "").await;
+    assert_eq!(s, 200, "{}", String::from_utf8_lossy(&body));
+    let r: Value = serde_json::from_slice(&body).unwrap();
+    let claims = r["report"]["claims"].as_array().unwrap();
+    assert_eq!(claims.len(), 12);
+    let (s, html) = http(&server, "GET", "/report/report.html", "").await;
+    assert_eq!(s, 200);
+    let html = String::from_utf8(html).unwrap();
+    for c in claims {
+        assert!(html.contains(c["figure"].as_str().unwrap()));
+    }
+    for f in r["report"]["figures"].as_array().unwrap() {
+        let name = f.as_str().unwrap();
+        let (s, png) = http(&server, "GET", &format!("/report/{name}"), "").await;
+        assert_eq!(s, 200);
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name} is a PNG");
+        assert_eq!(png, std::fs::read(server.dir.join("report").join(name)).unwrap());
+    }
+    let (s, body) = http(&server, "GET", "/report/..%2Fsecret", "").await;
+    assert_eq!(s, 404);
+    assert!(String::from_utf8_lossy(&body).contains("not a file of the report"));
+}

@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use clap::{Args, Parser, Subcommand};
 
+use crate::edges::run_files::write_run;
 use crate::model::Model;
 use crate::sim::{run, ParamsPatch, RunOutput, RunParams};
 use crate::HandwheelError;
@@ -47,6 +48,17 @@ pub enum Command {
         /// Output folder (created if missing).
         #[arg(long)]
         out: PathBuf,
+    },
+    /// Run the paper's cases and write its Figs. 6-11 (PNG) and its claims beside
+    /// handwheel's numbers (report.md, report.html, report.json) to --out.
+    #[cfg(feature = "report")]
+    Report {
+        /// Output folder (created if missing).
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// Plant: vehicle (the high-fidelity car, default) or internal.
+        #[arg(long, default_value = "vehicle")]
+        plant: String,
     },
     /// Start the studio: the sim server on --addr (loopback by default).
     #[cfg(feature = "server")]
@@ -211,19 +223,6 @@ fn report_error(e: &HandwheelError) {
     }
 }
 
-/// Write summary.json and timeseries.csv of a run to `out`.
-pub fn write_run(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
-    std::fs::create_dir_all(out).map_err(|e| HandwheelError::Io(format!("{}: {e}", out.display())))?;
-    let mut summary = serde_json::to_value(&output.summary).map_err(|e| HandwheelError::Io(e.to_string()))?;
-    if let Some(f) = &output.failure {
-        summary["failure"] = serde_json::Value::String(f.to_string());
-    }
-    let text = serde_json::to_string_pretty(&summary).map_err(|e| HandwheelError::Io(e.to_string()))?;
-    crate::edges::files::write_atomic(&out.join("summary.json"), text.as_bytes())?;
-    let csv = crate::edges::csv::to_csv(model, &output.records);
-    crate::edges::files::write_atomic(&out.join("timeseries.csv"), csv.as_bytes())
-}
-
 /// Write DIR/run.rrd: the same recording the server writes.
 #[cfg(feature = "recording")]
 pub fn write_rrd(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
@@ -351,6 +350,40 @@ pub fn main_with(cli: Cli) -> ExitCode {
             };
             match runtime.block_on(crate::edges::server::serve(addr, recordings)) {
                 Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    report_error(&e);
+                    ExitCode::from(1)
+                }
+            }
+        }
+        #[cfg(feature = "report")]
+        Command::Report { out, plant } => {
+            let Some(plant) = crate::sim::PlantKind::parse(&plant) else {
+                report_error(&HandwheelError::invalid(
+                    "plant",
+                    format!("`{plant}` is not a plant: vehicle or internal"),
+                ));
+                return ExitCode::from(2);
+            };
+            match crate::edges::report::write_report(&model, plant, &out) {
+                Ok(r) => {
+                    for c in &r.claims {
+                        println!(
+                            "{:<5} {:<12} {}: {}",
+                            if c.agrees { "yes" } else { "NO" },
+                            c.figure,
+                            c.id,
+                            c.handwheel
+                        );
+                    }
+                    println!(
+                        "{} of {} claims agree -> {}",
+                        r.agreeing,
+                        r.claims.len(),
+                        out.join("report.md").display()
+                    );
+                    ExitCode::SUCCESS
+                }
                 Err(e) => {
                     report_error(&e);
                     ExitCode::from(1)

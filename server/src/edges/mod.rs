@@ -6,6 +6,8 @@
 //! - [`protocol`]: the WebSocket messages shared with the viewer;
 //! - [`recording`]: Rerun recordings, written and read back (feature `recording`);
 //! - [`server`]: `handwheel serve`, HTTP and WebSocket (feature `server`);
+//! - [`report`]: `handwheel report`, the paper's figures and claims (feature `report`);
+//! - [`run_files`]: a run's summary.json and timeseries.csv;
 //! - [`tables`]: generated tables (moment arms over the steering range);
 //! - [`cli`]: the `handwheel` command line (feature `cli`).
 
@@ -17,6 +19,11 @@ pub mod opensim;
 pub mod protocol;
 #[cfg(feature = "recording")]
 pub mod recording;
+#[cfg(feature = "report")]
+pub mod report;
+pub mod run_files;
 #[cfg(feature = "server")]
 pub mod server;
 pub mod tables;
+
+pub use run_files::write_run;

@@ -5,6 +5,7 @@
 
 pub mod http;
 pub mod limits;
+pub mod report;
 pub mod runner;
 pub mod ws;
 
@@ -59,6 +60,8 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/api/params", get(http::params))
         .route("/api/runs", post(http::post_run))
         .route("/api/recordings", get(http::list_recordings))
+        .route("/api/report", post(report::post_report))
+        .route("/report/{name}", get(report::get_report_file))
         .route("/api/recordings/{name}", get(http::download_recording))
         .route("/ws", get(ws::upgrade))
         .layer(DefaultBodyLimit::max(limits::MAX_MESSAGE_BYTES))

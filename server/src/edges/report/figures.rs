@@ -1,0 +1,196 @@
+//! The counterparts of the paper's Figs. 6-11 as PNG files.
+
+use std::path::Path;
+
+use super::cases::Cases;
+use super::plots::{draw_figure, Panel, Series};
+use crate::model::muscle_geometry::Body;
+use crate::model::{Model, ELBOW, JOINT_NAMES, SHOULDER_Y, SHOULDER_Z};
+use crate::sim::{RunOutput, StepRecord};
+use crate::HandwheelError;
+
+/// (file, caption) of every figure, in order.
+pub const FIGURES: [(&str, &str); 6] = [
+    (
+        "fig6_path_and_wheel.png",
+        "Fig. 6: lateral position and steering wheel angle, lane change at 10 m/s",
+    ),
+    (
+        "fig7_joint_angles.png",
+        "Fig. 7: joint angles during the lane change",
+    ),
+    (
+        "fig8_torques_and_wrist_forces.png",
+        "Fig. 8: joint torques and wrist forces with both criteria",
+    ),
+    (
+        "fig9_elbow_muscles.png",
+        "Fig. 9: forces of the muscles crossing the elbow (reaction criterion)",
+    ),
+    (
+        "fig10_shoulder_muscles.png",
+        "Fig. 10: forces of the muscles crossing the shoulder (reaction criterion)",
+    ),
+    (
+        "fig11_grip_study.png",
+        "Fig. 11: sinusoidal steering at several grips: wheel angle and peak joint torques",
+    ),
+];
+
+const SIZE: (u32, u32) = (1400, 900);
+
+fn t(out: &RunOutput) -> Vec<f64> {
+    out.records.iter().map(|r| r.t_s).collect()
+}
+
+fn col(out: &RunOutput, f: impl Fn(&StepRecord) -> f64) -> Vec<f64> {
+    out.records.iter().map(f).collect()
+}
+
+fn torques_panel(title: &str, out: &RunOutput) -> Panel {
+    let mut p = Panel::new(title, "time (s)", "joint torque (N m)");
+    for (j, name) in JOINT_NAMES.iter().enumerate() {
+        p = p.with(Series::line(*name, t(out), col(out, |r| r.tau_nm[j])));
+    }
+    p
+}
+
+fn wrist_panel(title: &str, out: &RunOutput) -> Panel {
+    let names = ["Fx axial", "Fy radial", "Fz tangential"];
+    let mut p = Panel::new(title, "time (s)", "wrist force (N)");
+    for (k, name) in names.iter().enumerate() {
+        p = p.with(Series::line(*name, t(out), col(out, |r| r.wrist_force_n[k])));
+    }
+    p
+}
+
+fn muscles_panel(model: &Model, title: &str, out: &RunOutput, pick: impl Fn(Body, Body) -> bool) -> Panel {
+    let mut p = Panel::new(title, "time (s)", "muscle force (N)");
+    for (i, m) in model.muscles.muscles.iter().enumerate() {
+        if pick(m.origin_body, m.insertion_body) {
+            p = p.with(Series::line(m.name.clone(), t(out), col(out, |r| r.forces_n[i])));
+        }
+    }
+    p
+}
+
+pub fn draw_all(model: &Model, cases: &Cases, dir: &Path) -> Result<(), HandwheelError> {
+    let react = &cases.lane_reaction;
+    let torque = &cases.lane_torque;
+    let path = |i: usize| dir.join(FIGURES[i].0);
+
+    let lateral = Panel::new("(a) vehicle lateral position", "time (s)", "lateral position (m)")
+        .with(Series::line("desired", t(react), col(react, |r| r.y_des_m)).dashed())
+        .with(Series::line(
+            "reaction criterion",
+            t(react),
+            col(react, |r| r.y_m),
+        ))
+        .with(Series::line(
+            "torque criterion",
+            t(torque),
+            col(torque, |r| r.y_m),
+        ));
+    let wheel = Panel::new("(b) steering wheel angle", "time (s)", "wheel angle (deg)")
+        .with(
+            Series::line(
+                "MPC command",
+                t(react),
+                col(react, |r| r.theta_des_rad.to_degrees()),
+            )
+            .dashed(),
+        )
+        .with(Series::line(
+            "arm-driven wheel",
+            t(react),
+            col(react, |r| r.theta_rad.to_degrees()),
+        ));
+    draw_figure(&path(0), SIZE, 1, &[lateral, wheel])?;
+
+    let mut angles = Panel::new(
+        "joint angles (reaction criterion)",
+        "time (s)",
+        "joint angle (deg)",
+    );
+    for (j, name) in JOINT_NAMES.iter().enumerate() {
+        angles = angles.with(Series::line(
+            *name,
+            t(react),
+            col(react, |r| r.q_rad[j].to_degrees()),
+        ));
+    }
+    draw_figure(&path(1), SIZE, 1, &[angles])?;
+
+    draw_figure(
+        &path(2),
+        SIZE,
+        2,
+        &[
+            torques_panel("(a) joint torques, reaction criterion (Eq. 4)", react),
+            wrist_panel("(b) wrist forces, reaction criterion (Eq. 4)", react),
+            torques_panel("(c) joint torques, torque criterion (Eq. 5)", torque),
+            wrist_panel("(d) wrist forces, torque criterion (Eq. 5)", torque),
+        ],
+    )?;
+
+    draw_figure(
+        &path(3),
+        SIZE,
+        1,
+        &[muscles_panel(
+            model,
+            "muscles crossing the elbow",
+            react,
+            |_, ins| ins == Body::Forearm,
+        )],
+    )?;
+    draw_figure(
+        &path(4),
+        SIZE,
+        1,
+        &[muscles_panel(
+            model,
+            "muscles crossing the shoulder",
+            react,
+            |orig, _| orig == Body::Torso,
+        )],
+    )?;
+
+    let mut wheel = Panel::new(
+        "(a) steering wheel angle, sinusoidal task",
+        "time (s)",
+        "wheel angle (deg)",
+    );
+    for g in &cases.grips {
+        let label = format!("grip {:.0} deg", g.grip_deg);
+        wheel = wheel.with(Series::line(
+            label,
+            t(&g.output),
+            col(&g.output, |r| r.theta_rad.to_degrees()),
+        ));
+    }
+    let heights: Vec<f64> = cases.grips.iter().map(|g| g.height_m * 1e3).collect();
+    let mut peaks = Panel::new(
+        "(b) peak joint torque against grip height",
+        "grip height above the wheel centre (mm)",
+        "peak |joint torque| (N m)",
+    );
+    for (j, name) in [
+        (SHOULDER_Z, "shoulder_z"),
+        (SHOULDER_Y, "shoulder_y"),
+        (ELBOW, "elbow"),
+    ] {
+        let y = cases
+            .grips
+            .iter()
+            .map(|g| {
+                g.output
+                    .records
+                    .iter()
+                    .fold(0.0_f64, |m, r| m.max(r.tau_nm[j].abs()))
+            })
+            .collect();
+        peaks = peaks.with(Series::line(name, heights.clone(), y).with_markers());
+    }
+    draw_figure(&path(5), SIZE, 2, &[wheel, peaks])
+}

@@ -1,0 +1,21 @@
+//! A run's files for people: `summary.json` (with `failure` when the run stopped early)
+//! and `timeseries.csv` (design.md), written atomically.
+
+use std::path::Path;
+
+use crate::model::Model;
+use crate::sim::RunOutput;
+use crate::HandwheelError;
+
+/// Write summary.json and timeseries.csv of a run to `out`.
+pub fn write_run(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
+    std::fs::create_dir_all(out).map_err(|e| HandwheelError::Io(format!("{}: {e}", out.display())))?;
+    let mut summary = serde_json::to_value(&output.summary).map_err(|e| HandwheelError::Io(e.to_string()))?;
+    if let Some(f) = &output.failure {
+        summary["failure"] = serde_json::Value::String(f.to_string());
+    }
+    let text = serde_json::to_string_pretty(&summary).map_err(|e| HandwheelError::Io(e.to_string()))?;
+    crate::edges::files::write_atomic(&out.join("summary.json"), text.as_bytes())?;
+    let csv = crate::edges::csv::to_csv(model, &output.records);
+    crate::edges::files::write_atomic(&out.join("timeseries.csv"), csv.as_bytes())
+}

@@ -1,0 +1,70 @@
+//! The report in the studio: `POST /api/report` runs `handwheel report` into the
+//! recordings folder's `report/` (one at a time, as a run), `GET /report/FILE` serves its
+//! files (`report.html`, `report.md`, `report.json`, the figures).
+
+use std::sync::Arc;
+
+use axum::extract::{Path, State};
+use axum::http::header;
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use serde_json::json;
+
+use super::http::error_response;
+use super::AppState;
+use crate::edges::report::{figures::FIGURES, write_report};
+use crate::sim::PlantKind;
+use crate::HandwheelError;
+
+const TEXT_FILES: [(&str, &str); 3] = [
+    ("report.html", "text/html; charset=utf-8"),
+    ("report.md", "text/markdown; charset=utf-8"),
+    ("report.json", "application/json"),
+];
+
+fn report_dir(state: &AppState) -> std::path::PathBuf {
+    state.recordings_dir.join("report")
+}
+
+/// `POST /api/report`: build the report (the paper's cases with the high-fidelity car).
+pub async fn post_report(State(state): State<Arc<AppState>>) -> Response {
+    let Ok(permit) = state.run_slots.clone().try_acquire_owned() else {
+        return error_response(
+            503,
+            &HandwheelError::invalid("report", "too many concurrent runs; try again shortly"),
+        );
+    };
+    let worker = state.clone();
+    let result = tokio::task::spawn_blocking(move || {
+        let _permit = permit;
+        write_report(&worker.model, PlantKind::Vehicle, &report_dir(&worker))
+    })
+    .await;
+    match result {
+        Ok(Ok(report)) => Json(json!({ "report": report, "url": "/report/report.html" })).into_response(),
+        Ok(Err(e)) => error_response(500, &e),
+        Err(e) => error_response(500, &HandwheelError::Io(format!("report task failed: {e}"))),
+    }
+}
+
+/// `GET /report/FILE`: one of the report's files, by its exact name.
+pub async fn get_report_file(State(state): State<Arc<AppState>>, Path(name): Path<String>) -> Response {
+    let content_type = TEXT_FILES
+        .iter()
+        .find(|(f, _)| *f == name)
+        .map(|(_, t)| *t)
+        .or_else(|| FIGURES.iter().any(|(f, _)| *f == name).then_some("image/png"));
+    let Some(content_type) = content_type else {
+        return error_response(
+            404,
+            &HandwheelError::invalid("report", format!("`{name}` is not a file of the report")),
+        );
+    };
+    match tokio::fs::read(report_dir(&state).join(&name)).await {
+        Ok(bytes) => ([(header::CONTENT_TYPE, content_type)], bytes).into_response(),
+        Err(_) => error_response(
+            404,
+            &HandwheelError::invalid("report", "no report yet: POST /api/report builds it"),
+        ),
+    }
+}

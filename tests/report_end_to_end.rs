@@ -1,0 +1,166 @@
+//! `handwheel report` end to end: the real binary runs the paper's cases and writes the
+//! figures and the claims. The figures are decoded and must hold a drawn chart; the
+//! report's numbers and verdicts are recomputed here from the cases' own CSV files.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("handwheel-report-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Columns of a timeseries.csv by name.
+fn read_csv(path: &Path) -> HashMap<String, Vec<f64>> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let mut cols: HashMap<String, Vec<f64>> = header.iter().map(|h| (h.clone(), Vec::new())).collect();
+    for l in lines {
+        for (h, v) in header.iter().zip(l.split(',')) {
+            cols.get_mut(h).unwrap().push(v.parse().unwrap());
+        }
+    }
+    cols
+}
+
+fn peak_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+fn peak_norm(cols: &HashMap<String, Vec<f64>>, names: &[&str]) -> f64 {
+    (0..cols[names[0]].len())
+        .map(|k| names.iter().map(|n| cols[*n][k].powi(2)).sum::<f64>().sqrt())
+        .fold(0.0, f64::max)
+}
+
+/// Width, height, and the share of pixels that are not background white.
+fn png_ink(path: &Path) -> (u32, u32, f64, usize) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let pixels = buf[..info.buffer_size()].chunks(channels);
+    let mut ink = 0usize;
+    let mut colours = std::collections::HashSet::new();
+    let mut n = 0usize;
+    for p in pixels {
+        n += 1;
+        if p[..3].iter().any(|c| *c < 250) {
+            ink += 1;
+        }
+        colours.insert((p[0] / 16, p[1] / 16, p[2] / 16));
+    }
+    (info.width, info.height, ink as f64 / n as f64, colours.len())
+}
+
+#[test]
+fn report_draws_the_figures_and_checks_the_claims() {
+    let out = scratch("default");
+    let status = Command::new(env!("CARGO_BIN_EXE_handwheel"))
+        .args(["report", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+
+    // Every figure: a 1400x900 PNG with axes, text and several coloured curves on it.
+    let figures = report["figures"].as_array().unwrap();
+    assert_eq!(figures.len(), 6);
+    for f in figures {
+        let name = f.as_str().unwrap();
+        let (w, h, ink, colours) = png_ink(&out.join(name));
+        println!("{name}: {w}x{h}, ink {:.3}, {colours} colours", ink);
+        assert_eq!((w, h), (1400, 900), "{name}");
+        assert!((0.03..0.6).contains(&ink), "{name}: {ink} of the pixels drawn");
+        assert!(colours >= 8, "{name}: only {colours} colours");
+        assert!(md.contains(&format!("]({name})")), "report.md links {name}");
+        assert!(
+            html.contains(&format!("src=\"{name}\"")),
+            "report.html shows {name}"
+        );
+    }
+
+    // Every claim of Sec. 5, with numbers and a verdict, in report.md.
+    let claims = report["claims"].as_array().unwrap();
+    assert_eq!(claims.len(), 12);
+    let claim = |id: &str| {
+        claims
+            .iter()
+            .find(|c| c["id"] == id)
+            .unwrap_or_else(|| panic!("claim {id}"))
+    };
+    for c in claims {
+        let text = c["handwheel"].as_str().unwrap();
+        assert!(text.chars().any(|ch| ch.is_ascii_digit()), "{text}");
+        assert!(md.contains(&text.replace('|', "\\|")), "report.md has {text}");
+    }
+    assert_eq!(
+        report["agreeing"].as_u64().unwrap() as usize,
+        claims.iter().filter(|c| c["agrees"] == true).count()
+    );
+
+    // Recompute from the cases' CSVs: Fig. 8's wrist forces and joint torques.
+    let cases = out.join("cases");
+    let react = read_csv(&cases.join("lane-change-reaction/timeseries.csv"));
+    let torque = read_csv(&cases.join("lane-change-torque/timeseries.csv"));
+    let wrist = ["wrist_fx", "wrist_fy", "wrist_fz"];
+    let taus = ["tau_elbow", "tau_shoulder_z", "tau_shoulder_y"];
+    let (f_r, f_t) = (peak_norm(&react, &wrist), peak_norm(&torque, &wrist));
+    let (t_r, t_t) = (peak_norm(&react, &taus), peak_norm(&torque, &taus));
+    assert_eq!(claim("wrist_force")["agrees"], f_r / f_t < 0.8);
+    assert!(claim("wrist_force")["handwheel"]
+        .as_str()
+        .unwrap()
+        .starts_with(&format!("peak {f_r:.1} N vs {f_t:.1} N (ratio {:.2})", f_r / f_t)));
+    assert!(claim("joint_torque")["handwheel"]
+        .as_str()
+        .unwrap()
+        .starts_with(&format!("peak {t_t:.2} N m (torque) vs {t_r:.2} N m (reaction)")));
+
+    // Fig. 6: the path; Fig. 11: the grip study, from the sine runs' CSVs.
+    let e: Vec<f64> = react["y"]
+        .iter()
+        .zip(&react["y_des"])
+        .map(|(a, b)| a - b)
+        .collect();
+    let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+    assert!(claim("path")["handwheel"]
+        .as_str()
+        .unwrap()
+        .starts_with(&format!("rms {rms:.3} m")));
+    let grips = report["grip_study"].as_array().unwrap();
+    assert!(grips.len() >= 3);
+    let mut by_grip = Vec::new();
+    for g in grips {
+        let deg = g["grip_deg"].as_f64().unwrap();
+        let cols = read_csv(&cases.join(format!("sine-grip-{deg:.0}/timeseries.csv")));
+        let (z, y, el) = (
+            peak_abs(&cols["tau_shoulder_z"]),
+            peak_abs(&cols["tau_shoulder_y"]),
+            peak_abs(&cols["tau_elbow"]),
+        );
+        assert!((g["peak_tau_nm"]["shoulder_z"].as_f64().unwrap() - z).abs() < 1e-12);
+        assert!((g["peak_tau_nm"]["shoulder_y"].as_f64().unwrap() - y).abs() < 1e-12);
+        assert!((g["peak_tau_nm"]["elbow"].as_f64().unwrap() - el).abs() < 1e-12);
+        by_grip.push((g["height_mm"].as_f64().unwrap(), z, y));
+    }
+    by_grip.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (low, high) = (by_grip[0], by_grip[by_grip.len() - 1]);
+    assert!(high.0 > low.0 + 50.0, "the grips span more than 50 mm of height");
+    assert_eq!(
+        claim("grip_load_transfer")["agrees"],
+        high.2 < low.2 && high.1 > low.1
+    );
+    // The paper's direction (Fig. 11): a higher grip loads shoulder_z more, shoulder_y less.
+    assert_eq!(claim("grip_load_transfer")["agrees"], true);
+    assert!(md.contains("Does a higher grip move load from the vertical shoulder rotator"));
+}
