@@ -15,6 +15,10 @@
 //! first left, `T - tau_res`, fixes that: its shortfall is tiny, so it is well scaled, and
 //! the result is lexicographic: the least reserve first, then the least muscle effort.
 
+// Index loops mirror the matrix notation of the KKT systems.
+#![allow(clippy::needless_range_loop)]
+
+use super::active_set::solve_box_dual;
 use super::qp::{DenseQp, QpFailure};
 use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
 use crate::model::{Model, N_JOINTS};
@@ -51,9 +55,28 @@ impl ForceSharingConfig {
     }
 }
 
+/// Which solver shares the forces. Both solve the same problems (the refining second
+/// solve included); `tests/sharing.rs` holds them to the same answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SharingSolver {
+    /// The specialised active-set solver ([`super::active_set`]), warm-started from the
+    /// previous solve; falls back to clarabel if it ever runs out of iterations.
+    ActiveSet,
+    /// clarabel's interior-point method: the reference.
+    Clarabel,
+}
+
 pub struct ForceSharing {
     config: ForceSharingConfig,
     qp: DenseQp,
+    solver: SharingSolver,
+    /// `A = R diag(Fmax)` of the current solve.
+    a: [[f64; N_MUSCLES]; N_JOINTS],
+    /// Warm starts of the first and the refining solve.
+    lambda: [f64; N_JOINTS],
+    lambda_refine: [f64; N_JOINTS],
+    /// Solves the active-set method handed to clarabel.
+    pub fallbacks: usize,
 }
 
 impl ForceSharing {
@@ -77,7 +100,25 @@ impl ForceSharing {
         for j in 0..N_JOINTS {
             qp.set_a(j, N_MUSCLES + j, config.reserve_optimal_torque_nm);
         }
-        Self { config, qp }
+        Self {
+            config,
+            qp,
+            solver: SharingSolver::ActiveSet,
+            a: [[0.0; N_MUSCLES]; N_JOINTS],
+            lambda: [0.0; N_JOINTS],
+            lambda_refine: [0.0; N_JOINTS],
+            fallbacks: 0,
+        }
+    }
+
+    /// The same sharing with another solver (builder).
+    pub fn with_solver(mut self, solver: SharingSolver) -> Self {
+        self.solver = solver;
+        self
+    }
+
+    pub fn solver(&self) -> SharingSolver {
+        self.solver
     }
 
     pub fn config(&self) -> &ForceSharingConfig {
@@ -90,32 +131,179 @@ impl ForceSharing {
         geometry: &MuscleGeometry,
         tau: &[f64; N_JOINTS],
     ) -> Result<ForceShare, QpFailure> {
-        for (j, (arms, t)) in geometry.moment_arms.iter().zip(tau).enumerate() {
-            for (i, (r, fmax)) in arms.iter().zip(&self.config.fmax_n).enumerate() {
-                self.qp.set_a(j, i, r * fmax);
+        if self.solver == SharingSolver::ActiveSet {
+            if let Some(share) = self.solve_active_set(geometry, tau) {
+                return Ok(share);
             }
-            self.qp.set_b(j, *t);
+            self.fallbacks += 1;
+        }
+        self.solve_clarabel(geometry, tau)
+    }
+
+    fn solve_active_set(&mut self, geometry: &MuscleGeometry, tau: &[f64; N_JOINTS]) -> Option<ForceShare> {
+        for j in 0..N_JOINTS {
+            for i in 0..N_MUSCLES {
+                self.a[j][i] = geometry.moment_arms[j][i] * self.config.fmax_n[i];
+            }
         }
         let r_opt = self.config.reserve_optimal_torque_nm;
-        let (x, _) = self.qp.solve()?;
-        let mut reserve_nm: [f64; N_JOINTS] = std::array::from_fn(|j| x[N_MUSCLES + j] * r_opt);
+        let r2 = r_opt * r_opt;
+        // Warm start from the previous solve; from zero if that start leads nowhere.
+        let warm_or_cold = |t: &[f64; N_JOINTS], lambda: [f64; N_JOINTS]| {
+            solve_box_dual(&self.a, t, r2, lambda).or_else(|| solve_box_dual(&self.a, t, r2, [0.0; N_JOINTS]))
+        };
+        let first = warm_or_cold(tau, self.lambda)?;
+        self.lambda = first.lambda;
+        let mut reserve_nm = first.reserve_nm;
+        let mut last = first;
         if reserve_nm.iter().any(|r| r.abs() > REFINE_ABOVE_NM) {
-            for (j, r) in reserve_nm.iter().enumerate() {
-                self.qp.set_b(j, tau[j] - r);
+            let rest: [f64; N_JOINTS] = std::array::from_fn(|j| tau[j] - reserve_nm[j]);
+            let second = warm_or_cold(&rest, self.lambda_refine)?;
+            self.lambda_refine = second.lambda;
+            for (r, extra) in reserve_nm.iter_mut().zip(&second.reserve_nm) {
+                *r += extra;
             }
-            let (x2, _) = self.qp.solve()?;
-            for (j, r) in reserve_nm.iter_mut().enumerate() {
-                *r += x2[N_MUSCLES + j] * r_opt;
-            }
+            last = second;
         }
-        let (x, z) = self.qp.last_solution();
-        let forces_n = std::array::from_fn(|i| x[i].clamp(0.0, 1.0) * self.config.fmax_n[i]);
-        Ok(ForceShare {
-            forces_n,
+        Some(ForceShare {
+            forces_n: std::array::from_fn(|i| last.activations[i] * self.config.fmax_n[i]),
             reserve_nm,
-            equality_multipliers: std::array::from_fn(|j| z[j]),
-            lower_multipliers: std::array::from_fn(|i| z[N_JOINTS + i]),
-            upper_multipliers: std::array::from_fn(|i| z[N_JOINTS + N_MUSCLES + i]),
+            // clarabel's sign: stationarity reads a + A^T z - lower + upper = 0.
+            equality_multipliers: std::array::from_fn(|j| -last.lambda[j]),
+            lower_multipliers: last.lower,
+            upper_multipliers: last.upper,
         })
     }
+
+    /// clarabel's solution, polished (as OSQP polishes): the active set read off the
+    /// interior-point solution (a bound is active where its multiplier exceeds its slack),
+    /// then that active set's KKT system solved exactly. Kept only if the polished point
+    /// satisfies every KKT condition; otherwise clarabel's own answer stands. Returns
+    /// (activations, scaled reserves, equality multipliers, lower, upper multipliers).
+    fn clarabel_polished(&mut self, tau: &[f64; N_JOINTS]) -> Result<Polished, QpFailure> {
+        for j in 0..N_JOINTS {
+            self.qp.set_b(j, tau[j]);
+        }
+        self.qp.solve()?;
+        let (x, z) = self.qp.last_solution();
+        let r_opt = self.config.reserve_optimal_torque_nm;
+        let raw = Polished {
+            activations: std::array::from_fn(|i| x[i].clamp(0.0, 1.0)),
+            reserve_nm: std::array::from_fn(|j| x[N_MUSCLES + j] * r_opt),
+            equality: std::array::from_fn(|j| z[j]),
+            lower: std::array::from_fn(|i| z[N_JOINTS + i]),
+            upper: std::array::from_fn(|i| z[N_JOINTS + N_MUSCLES + i]),
+        };
+        // 0: free, 1: at 0, 2: at 1.
+        let mut state: [u8; N_MUSCLES] = std::array::from_fn(|i| {
+            if raw.lower[i] > x[i] {
+                1
+            } else if raw.upper[i] > 1.0 - x[i] {
+                2
+            } else {
+                0
+            }
+        });
+        // Up to ten passes: a weakly active bound misread from the interior point (whose
+        // activations sit ~1e-6 inside their bounds on tiny torques) is corrected by the
+        // previous pass's multipliers.
+        let mut out = raw;
+        let mut lambda = nalgebra::Vector3::zeros();
+        let mut consistent = false;
+        for _ in 0..10 {
+            let mut m = nalgebra::Matrix3::<f64>::identity() * (r_opt * r_opt);
+            let mut rhs = nalgebra::Vector3::from(*tau);
+            for i in 0..N_MUSCLES {
+                let col = nalgebra::Vector3::new(self.a[0][i], self.a[1][i], self.a[2][i]);
+                match state[i] {
+                    0 => m += col * col.transpose(),
+                    2 => rhs -= col,
+                    _ => {}
+                }
+            }
+            let Some(chol) = m.cholesky() else {
+                return Ok(raw);
+            };
+            lambda = chol.solve(&rhs);
+            // Two steps of iterative refinement: the reserve directions weigh r^2 only.
+            for _ in 0..2 {
+                let mut residual = rhs - m * lambda;
+                if !residual.iter().all(|v| v.is_finite()) {
+                    residual = nalgebra::Vector3::zeros();
+                }
+                lambda += chol.solve(&residual);
+            }
+            let s: [f64; N_MUSCLES] = std::array::from_fn(|i| {
+                self.a[0][i] * lambda[0] + self.a[1][i] * lambda[1] + self.a[2][i] * lambda[2]
+            });
+            let next: [u8; N_MUSCLES] = std::array::from_fn(|i| {
+                if s[i] <= 0.0 {
+                    1
+                } else if s[i] >= 1.0 {
+                    2
+                } else {
+                    0
+                }
+            });
+            let agrees = (0..N_MUSCLES)
+                .all(|i| next[i] == state[i] || (state[i] == 0 && (s[i] == 0.0 || s[i] == 1.0)));
+            if agrees {
+                for i in 0..N_MUSCLES {
+                    out.activations[i] = s[i].clamp(0.0, 1.0);
+                    out.lower[i] = if state[i] == 1 { -s[i] } else { 0.0 };
+                    out.upper[i] = if state[i] == 2 { s[i] - 1.0 } else { 0.0 };
+                }
+                consistent = true;
+                break;
+            }
+            state = next;
+        }
+        if !consistent {
+            return Ok(raw);
+        }
+        out.reserve_nm = std::array::from_fn(|j| r_opt * r_opt * lambda[j]);
+        out.equality = std::array::from_fn(|j| -lambda[j]);
+        Ok(out)
+    }
+
+    fn solve_clarabel(
+        &mut self,
+        geometry: &MuscleGeometry,
+        tau: &[f64; N_JOINTS],
+    ) -> Result<ForceShare, QpFailure> {
+        for (j, arms) in geometry.moment_arms.iter().enumerate() {
+            for (i, (r, fmax)) in arms.iter().zip(&self.config.fmax_n).enumerate() {
+                self.a[j][i] = r * fmax;
+                self.qp.set_a(j, i, r * fmax);
+            }
+        }
+        let first = self.clarabel_polished(tau)?;
+        let mut reserve_nm = first.reserve_nm;
+        let mut last = first;
+        if reserve_nm.iter().any(|r| r.abs() > REFINE_ABOVE_NM) {
+            let rest: [f64; N_JOINTS] = std::array::from_fn(|j| tau[j] - reserve_nm[j]);
+            let second = self.clarabel_polished(&rest)?;
+            for (r, extra) in reserve_nm.iter_mut().zip(&second.reserve_nm) {
+                *r += extra;
+            }
+            last = second;
+        }
+        Ok(ForceShare {
+            forces_n: std::array::from_fn(|i| last.activations[i] * self.config.fmax_n[i]),
+            reserve_nm,
+            equality_multipliers: last.equality,
+            lower_multipliers: last.lower,
+            upper_multipliers: last.upper,
+        })
+    }
+}
+
+/// One polished clarabel solve.
+#[derive(Debug, Clone, Copy)]
+struct Polished {
+    activations: [f64; N_MUSCLES],
+    reserve_nm: [f64; N_JOINTS],
+    equality: [f64; N_JOINTS],
+    lower: [f64; N_MUSCLES],
+    upper: [f64; N_MUSCLES],
 }

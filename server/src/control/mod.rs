@@ -1,14 +1,17 @@
 //! What the driver decides (paper Fig. 4): the path-following MPC (Eq. 1), the joint-
 //! torque distribution (Eq. 3-5), the muscle-force distribution (Eq. 6-8) and the
-//! stretch reflex (Fig. 5). The two optimisations share one QP interface ([`qp`]).
+//! stretch reflex (Fig. 5). The two optimisations share one QP interface ([`qp`], clarabel, the reference);
+//! [`active_set`] and [`box_qp`] are the specialised solvers that run by default.
 
+pub mod active_set;
+pub mod box_qp;
 pub mod force_sharing;
 pub mod mpc;
 pub mod qp;
 pub mod reflex;
 pub mod torque_sharing;
 
-pub use force_sharing::{ForceShare, ForceSharing, ForceSharingConfig};
+pub use force_sharing::{ForceShare, ForceSharing, ForceSharingConfig, SharingSolver};
 pub use mpc::{Mpc, MpcConfig};
 pub use reflex::ReflexGains;
 pub use torque_sharing::{Criterion, TorquePlan, TorqueSharing, TorqueSharingConfig};

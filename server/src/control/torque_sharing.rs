@@ -16,6 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::box_qp::solve_box_qp3;
+use super::force_sharing::SharingSolver;
 use super::qp::{DenseQp, QpFailure};
 use crate::math::{Mat3, Vec3};
 use crate::model::closed_chain::ChainState;
@@ -100,6 +102,9 @@ pub struct TorquePlan {
 pub struct TorqueSharing {
     config: TorqueSharingConfig,
     qp: DenseQp,
+    solver: SharingSolver,
+    /// Solves the specialised solver handed to clarabel.
+    pub fallbacks: usize,
 }
 
 impl TorqueSharing {
@@ -118,7 +123,18 @@ impl TorqueSharing {
             qp.set_b(j, config.torque_limits_nm[j]);
             qp.set_b(N_JOINTS + j, config.torque_limits_nm[j]);
         }
-        Self { config, qp }
+        Self {
+            config,
+            qp,
+            solver: SharingSolver::ActiveSet,
+            fallbacks: 0,
+        }
+    }
+
+    /// The same sharing with another solver (builder).
+    pub fn with_solver(mut self, solver: SharingSolver) -> Self {
+        self.solver = solver;
+        self
     }
 
     pub fn config(&self) -> &TorqueSharingConfig {
@@ -163,15 +179,28 @@ impl TorqueSharing {
             }
         };
         let p = e_t * e_t.transpose() * kt + effort_p;
+        let p = (p + p.transpose()) * 0.5;
         let lin = e_t * (kt * e0) + effort_c;
-        for i in 0..N_JOINTS {
-            for j in i..N_JOINTS {
-                self.qp.set_p(i, j, 0.5 * (p[(i, j)] + p[(j, i)]));
+        let fast = match self.solver {
+            SharingSolver::ActiveSet => solve_box_qp3(&p, &lin, &Vec3::from(c.torque_limits_nm)),
+            SharingSolver::Clarabel => None,
+        };
+        let tau = match fast {
+            Some(s) => s.x,
+            None => {
+                if self.solver == SharingSolver::ActiveSet {
+                    self.fallbacks += 1;
+                }
+                for i in 0..N_JOINTS {
+                    for j in i..N_JOINTS {
+                        self.qp.set_p(i, j, p[(i, j)]);
+                    }
+                    self.qp.set_c(i, lin[i]);
+                }
+                let (x, _) = self.qp.solve()?;
+                Vec3::new(x[0], x[1], x[2])
             }
-            self.qp.set_c(i, lin[i]);
-        }
-        let (x, _) = self.qp.solve()?;
-        let tau = Vec3::new(x[0], x[1], x[2]);
+        };
         let theta_ddot = g_a.dot(&tau) + a0;
         Ok(TorquePlan {
             tau_nm: tau.into(),

@@ -15,7 +15,8 @@ use super::manoeuvre::Manoeuvre;
 use super::params::{PlantKind, RunParams};
 use super::record::{StepRecord, Summary};
 use crate::control::{
-    ForceSharing, ForceSharingConfig, Mpc, MpcConfig, ReflexGains, TorqueSharing, TorqueSharingConfig,
+    ForceSharing, ForceSharingConfig, Mpc, MpcConfig, ReflexGains, SharingSolver, TorqueSharing,
+    TorqueSharingConfig,
 };
 use crate::model::car::vehicle_plant::VehiclePlant;
 use crate::model::closed_chain::{ChainFailure, ChainKinematics, ChainState};
@@ -149,6 +150,18 @@ impl Simulation {
             length_des_m: [0.0; N_MUSCLES],
             velocity_des_m_s: [0.0; N_MUSCLES],
         })
+    }
+
+    /// The same simulation with another solver for both sharing problems (builder).
+    pub fn with_solver(mut self, solver: SharingSolver) -> Self {
+        self.torque_sharing = self.torque_sharing.with_solver(solver);
+        self.force_sharing = self.force_sharing.with_solver(solver);
+        self
+    }
+
+    /// Solves that the specialised solvers handed to clarabel (torque, force sharing).
+    pub fn solver_fallbacks(&self) -> (usize, usize) {
+        (self.torque_sharing.fallbacks, self.force_sharing.fallbacks)
     }
 
     pub fn params(&self) -> &RunParams {
@@ -348,8 +361,17 @@ impl Simulation {
 /// Run a whole simulation. A numerical failure stops the run; what was done before it
 /// is kept in the output, and `failure` says when and why.
 pub fn run(model: &Model, params: &RunParams) -> Result<RunOutput, HandwheelError> {
+    run_with_solver(model, params, SharingSolver::ActiveSet)
+}
+
+/// [`run`] with a chosen solver for the sharing problems (clarabel: the reference).
+pub fn run_with_solver(
+    model: &Model,
+    params: &RunParams,
+    solver: SharingSolver,
+) -> Result<RunOutput, HandwheelError> {
     let started = Instant::now();
-    let mut sim = Simulation::new(model, params)?;
+    let mut sim = Simulation::new(model, params)?.with_solver(solver);
     let mut records = Vec::with_capacity(sim.n_steps());
     let mut failure = None;
     while !sim.is_done() {

@@ -8,7 +8,7 @@ pub mod manoeuvre;
 pub mod params;
 pub mod record;
 
-pub use closed_loop::{run, RunOutput, Simulation};
+pub use closed_loop::{run, run_with_solver, RunOutput, Simulation};
 pub use manoeuvre::{Manoeuvre, Scenario};
 pub use params::{ParamSpec, ParamsPatch, PlantKind, RunParams, PARAM_SPECS};
 pub use record::{StepRecord, Summary};

@@ -1,0 +1,243 @@
+//! A specialised solver for force sharing (Eq. 6-8 with reserves), exact and allocation
+//! free, for the small problem
+//!
+//! `min 1/2 |a|^2 + 1/2 |rho|^2  s.t.  A a + r rho = T,  0 <= a <= 1`
+//!
+//! (`A = R diag(Fmax)`, 3 x 14; `r` the reserves' optimal torque). Stationarity gives
+//! `rho = r lambda` and `a = clamp(A^T lambda, 0, 1)`, so everything follows from the three
+//! equality multipliers `lambda`, the root of
+//!
+//! `F(lambda) = A clamp(A^T lambda, 0, 1) + r^2 lambda - T = 0`,
+//!
+//! the gradient of a concave, piecewise-quadratic dual. Newton's step on F with the active
+//! set of the current `lambda` (free muscles: `0 < (A^T lambda)_i < 1`) is the KKT solve of
+//! that active set, a 3 x 3 system `(A_F A_F^T + r^2 I) d = -F`; backtracking on the dual
+//! keeps it convergent, and a full step that leaves the active set
+//! unchanged lands exactly on the solution. Warm-started from the previous frame's
+//! `lambda`, the active set is usually right at once: one or two steps.
+
+// Index loops mirror the matrix notation of the KKT systems.
+#![allow(clippy::needless_range_loop)]
+
+use crate::model::{N_JOINTS, N_MUSCLES};
+
+/// Iterations before giving up (the caller then falls back to the reference solver).
+pub const MAX_ITERATIONS: usize = 100;
+
+/// Where a muscle's activation sits.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Bound {
+    Lower,
+    Free,
+    Upper,
+}
+
+fn classify(s: f64) -> Bound {
+    if s <= 0.0 {
+        Bound::Lower
+    } else if s >= 1.0 {
+        Bound::Upper
+    } else {
+        Bound::Free
+    }
+}
+
+/// The solution of one problem.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BoxDualSolution {
+    pub activations: [f64; N_MUSCLES],
+    /// `r^2 lambda`: the reserves' torques (N m).
+    pub reserve_nm: [f64; N_JOINTS],
+    pub lambda: [f64; N_JOINTS],
+    /// Multipliers of `a >= 0` and `a <= 1`.
+    pub lower: [f64; N_MUSCLES],
+    pub upper: [f64; N_MUSCLES],
+    pub iterations: usize,
+}
+
+fn at(a: &[[f64; N_MUSCLES]; N_JOINTS], lambda: &[f64; N_JOINTS]) -> [f64; N_MUSCLES] {
+    std::array::from_fn(|i| a[0][i] * lambda[0] + a[1][i] * lambda[1] + a[2][i] * lambda[2])
+}
+
+/// Solve `(A_F A_F^T + r^2 I) d = rhs` by Cholesky (the matrix is SPD: r^2 > 0).
+fn kkt_step(
+    a: &[[f64; N_MUSCLES]; N_JOINTS],
+    bounds: &[Bound; N_MUSCLES],
+    r2: f64,
+    rhs: &[f64; N_JOINTS],
+) -> Option<[f64; N_JOINTS]> {
+    let mut m = [[0.0; N_JOINTS]; N_JOINTS];
+    for (i, b) in bounds.iter().enumerate() {
+        if *b == Bound::Free {
+            for p in 0..N_JOINTS {
+                for q in 0..=p {
+                    m[p][q] += a[p][i] * a[q][i];
+                }
+            }
+        }
+    }
+    for (p, row) in m.iter_mut().enumerate() {
+        row[p] += r2;
+    }
+    // Cholesky m = L L^T (lower triangle of m).
+    let mut l = [[0.0; N_JOINTS]; N_JOINTS];
+    for p in 0..N_JOINTS {
+        for q in 0..=p {
+            let mut sum = m[p][q];
+            for k in 0..q {
+                sum -= l[p][k] * l[q][k];
+            }
+            if p == q {
+                if sum <= 0.0 || !sum.is_finite() {
+                    return None;
+                }
+                l[p][p] = sum.sqrt();
+            } else {
+                l[p][q] = sum / l[q][q];
+            }
+        }
+    }
+    let mut y = [0.0; N_JOINTS];
+    for p in 0..N_JOINTS {
+        let mut sum = rhs[p];
+        for k in 0..p {
+            sum -= l[p][k] * y[k];
+        }
+        y[p] = sum / l[p][p];
+    }
+    let mut x = [0.0; N_JOINTS];
+    for p in (0..N_JOINTS).rev() {
+        let mut sum = y[p];
+        for k in p + 1..N_JOINTS {
+            sum -= l[k][p] * x[k];
+        }
+        x[p] = sum / l[p][p];
+    }
+    Some(x)
+}
+
+/// Dual objective `lambda.T - r^2/2 |lambda|^2 - sum psi(s_i)`, `s = A^T lambda`, with
+/// `psi(s) = max over a in [0, 1] of (s a - a^2/2)`.
+fn dual(
+    _a: &[[f64; N_MUSCLES]; N_JOINTS],
+    t: &[f64; N_JOINTS],
+    r2: f64,
+    lambda: &[f64; N_JOINTS],
+    s: &[f64; N_MUSCLES],
+) -> f64 {
+    let psi: f64 = s
+        .iter()
+        .map(|&s| {
+            if s <= 0.0 {
+                0.0
+            } else if s >= 1.0 {
+                s - 0.5
+            } else {
+                0.5 * s * s
+            }
+        })
+        .sum();
+    (0..N_JOINTS)
+        .map(|j| lambda[j] * t[j] - 0.5 * r2 * lambda[j] * lambda[j])
+        .sum::<f64>()
+        - psi
+}
+
+/// The gradient of the dual, `T - r^2 lambda - A clamp(A^T lambda)` (minus F), and its
+/// largest component.
+fn gradient(
+    a: &[[f64; N_MUSCLES]; N_JOINTS],
+    t: &[f64; N_JOINTS],
+    r2: f64,
+    lambda: &[f64; N_JOINTS],
+    s: &[f64; N_MUSCLES],
+) -> ([f64; N_JOINTS], f64) {
+    let g: [f64; N_JOINTS] = std::array::from_fn(|j| {
+        t[j] - r2 * lambda[j]
+            - (0..N_MUSCLES)
+                .map(|i| a[j][i] * s[i].clamp(0.0, 1.0))
+                .sum::<f64>()
+    });
+    let norm = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    (g, norm)
+}
+
+/// Solve the problem for `A` (rows: joints) and `T`, starting from `lambda`. `None` if the
+/// iterations run out (never seen on the paper's cases; the caller falls back).
+///
+/// Each iteration takes the KKT step of the current active set. A full step that keeps
+/// the active set is exact and ends the solve; otherwise the step is shortened until the
+/// dual objective rises (a semismooth Newton method on the dual).
+pub fn solve_box_dual(
+    a: &[[f64; N_MUSCLES]; N_JOINTS],
+    t: &[f64; N_JOINTS],
+    r2: f64,
+    mut lambda: [f64; N_JOINTS],
+) -> Option<BoxDualSolution> {
+    if !lambda.iter().all(|l| l.is_finite()) {
+        lambda = [0.0; N_JOINTS];
+    }
+    let scale = 1.0 + t.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let done = |lambda: [f64; N_JOINTS], s: [f64; N_MUSCLES], iterations: usize| BoxDualSolution {
+        activations: std::array::from_fn(|i| s[i].clamp(0.0, 1.0)),
+        reserve_nm: std::array::from_fn(|j| r2 * lambda[j]),
+        lambda,
+        lower: std::array::from_fn(|i| (-s[i]).max(0.0)),
+        upper: std::array::from_fn(|i| (s[i] - 1.0).max(0.0)),
+        iterations,
+    };
+    let mut s = at(a, &lambda);
+    for iteration in 1..=MAX_ITERATIONS {
+        let bounds: [Bound; N_MUSCLES] = std::array::from_fn(|i| classify(s[i]));
+        let (grad, norm) = gradient(a, t, r2, &lambda, &s);
+        if norm <= 1e-14 * scale {
+            return Some(done(lambda, s, iteration));
+        }
+        let d = kkt_step(a, &bounds, r2, &grad)?;
+        let full: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
+        let s_full = at(a, &full);
+        if (0..N_MUSCLES).all(|i| classify(s_full[i]) == bounds[i]) {
+            // Same active set after the exact step of that active set: the solution, up to
+            // the rounding of a system whose reserve directions are weighted by r^2 only.
+            // Iterative refinement on the same active set removes that rounding.
+            let (mut lambda, mut s) = (full, s_full);
+            let (_, mut norm) = gradient(a, t, r2, &lambda, &s);
+            for _ in 0..3 {
+                let (g, _) = gradient(a, t, r2, &lambda, &s);
+                let Some(d) = kkt_step(a, &bounds, r2, &g) else {
+                    break;
+                };
+                let next: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
+                let s_next = at(a, &next);
+                let (_, n) = gradient(a, t, r2, &next, &s_next);
+                if n >= norm || (0..N_MUSCLES).any(|i| classify(s_next[i]) != bounds[i]) {
+                    break;
+                }
+                (lambda, s, norm) = (next, s_next, n);
+            }
+            return Some(done(lambda, s, iteration));
+        }
+        // Backtracking on the dual objective (concave: a shorter step always gains while
+        // the slope is positive). If rounding hides every gain, jump to the full step.
+        let slope: f64 = (0..N_JOINTS).map(|j| grad[j] * d[j]).sum();
+        let h0 = dual(a, t, r2, &lambda, &s);
+        let mut step = 1.0;
+        let (mut next, mut s_next) = (full, s_full);
+        let mut accepted = false;
+        for _ in 0..30 {
+            if dual(a, t, r2, &next, &s_next) >= h0 + 1e-4 * step * slope {
+                accepted = true;
+                break;
+            }
+            step *= 0.5;
+            next = std::array::from_fn(|j| lambda[j] + step * d[j]);
+            s_next = at(a, &next);
+        }
+        if !accepted {
+            (next, s_next) = (full, s_full);
+        }
+        lambda = next;
+        s = s_next;
+    }
+    None
+}
