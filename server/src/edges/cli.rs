@@ -60,6 +60,37 @@ pub enum Command {
         #[arg(long, default_value = "vehicle")]
         plant: String,
     },
+    /// Many runs on every core: a grid (--vary, repeated) or a list (--list FILE.json) of
+    /// parameter sets on top of RUN OPTIONS; one CSV row of summary figures per run.
+    #[command(
+        allow_negative_numbers = true,
+        args_conflicts_with_subcommands = true,
+        subcommand_negates_reqs = true
+    )]
+    Sweep {
+        #[command(subcommand)]
+        action: Option<SweepAction>,
+        #[command(flatten)]
+        options: RunOptions,
+        /// A swept parameter: NAME=V1,V2,... or NAME=START:STOP:COUNT (e.g. grip_deg=30:90:7).
+        #[arg(long)]
+        vary: Vec<String>,
+        /// A JSON array of parameter objects, one run each (instead of --vary).
+        #[arg(long)]
+        list: Option<PathBuf>,
+        /// Run only the K-th of N deterministic slices (runs with index = K-1 mod N).
+        #[arg(long, default_value = "1/1")]
+        shard: String,
+        /// Also write each run's summary.json and timeseries.csv under DIR/runs/INDEX/.
+        #[arg(long)]
+        runs: bool,
+        /// Worker threads (default: every core).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Output folder: DIR/sweep.csv (DIR/sweep-K-of-N.csv for a shard).
+        #[arg(long, required = true)]
+        out: Option<PathBuf>,
+    },
     /// Start the studio: the sim server on --addr (loopback by default).
     #[cfg(feature = "server")]
     Serve {
@@ -92,6 +123,19 @@ pub enum Command {
         /// With the optional elbow wrap.
         #[arg(long = "elbow-wrap")]
         elbow_wrap: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+pub enum SweepAction {
+    /// Join the CSV files of a sweep's shards into one (rows in index order).
+    Merge {
+        /// The shards' CSV files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// The merged CSV file.
+        #[arg(long)]
+        out: PathBuf,
     },
 }
 
@@ -171,6 +215,11 @@ pub fn option_for_field(field: &str) -> &str {
 impl RunOptions {
     /// The parameters: defaults, then the --params file, then the options.
     pub fn to_params(&self, model: &Model) -> Result<RunParams, HandwheelError> {
+        RunParams::from_patch(model, &self.to_patch()?)
+    }
+
+    /// What the --params file and the options set (nothing else).
+    pub fn to_patch(&self) -> Result<ParamsPatch, HandwheelError> {
         let mut patch = match &self.params {
             Some(path) => {
                 let text = std::fs::read_to_string(path).map_err(|e| {
@@ -210,11 +259,11 @@ impl RunOptions {
         if self.elbow_wrap.is_some() {
             patch.elbow_wrap = self.elbow_wrap;
         }
-        RunParams::from_patch(model, &patch)
+        Ok(patch)
     }
 }
 
-fn report_error(e: &HandwheelError) {
+pub fn report_error(e: &HandwheelError) {
     match e {
         HandwheelError::InvalidParameter { field, message } => {
             eprintln!("error: {} ({field}): {message}", option_for_field(field))
@@ -390,6 +439,30 @@ pub fn main_with(cli: Cli) -> ExitCode {
                 }
             }
         }
+        Command::Sweep {
+            action,
+            options,
+            vary,
+            list,
+            shard,
+            runs,
+            jobs,
+            out,
+        } => match action {
+            Some(SweepAction::Merge { files, out }) => crate::edges::sweep_cli::merge(&files, &out),
+            None => crate::edges::sweep_cli::sweep(
+                &model,
+                &crate::edges::sweep_cli::SweepArgs {
+                    options,
+                    vary,
+                    list,
+                    shard,
+                    runs,
+                    jobs,
+                    out: out.expect("clap requires --out"),
+                },
+            ),
+        },
         Command::ExportOpensim { options, out } => {
             let params = match options.to_params(&model) {
                 Ok(p) => p,

@@ -8,6 +8,7 @@
 //! - [`server`]: `handwheel serve`, HTTP and WebSocket (feature `server`);
 //! - [`report`]: `handwheel report`, the paper's figures and claims (feature `report`);
 //! - [`run_files`]: a run's summary.json and timeseries.csv;
+//! - [`sweep_cli`]: `handwheel sweep` and `sweep merge` (feature `cli`);
 //! - [`tables`]: generated tables (moment arms over the steering range);
 //! - [`cli`]: the `handwheel` command line (feature `cli`).
 
@@ -24,6 +25,8 @@ pub mod report;
 pub mod run_files;
 #[cfg(feature = "server")]
 pub mod server;
+#[cfg(feature = "cli")]
+pub mod sweep_cli;
 pub mod tables;
 
 pub use run_files::write_run;

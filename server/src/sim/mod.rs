@@ -7,6 +7,8 @@ pub mod integrator;
 pub mod manoeuvre;
 pub mod params;
 pub mod record;
+#[cfg(feature = "sweep")]
+pub mod sweep;
 
 pub use closed_loop::{run, run_with_solver, RunOutput, Simulation};
 pub use manoeuvre::{Manoeuvre, Scenario};

@@ -289,6 +289,29 @@ impl RunParams {
 }
 
 impl ParamsPatch {
+    /// This patch with every field that `other` sets taken from `other`.
+    pub fn overlay(&self, other: &ParamsPatch) -> ParamsPatch {
+        fn pick<T: Clone>(a: &Option<T>, b: &Option<T>) -> Option<T> {
+            b.clone().or_else(|| a.clone())
+        }
+        ParamsPatch {
+            scenario: pick(&self.scenario, &other.scenario),
+            plant: pick(&self.plant, &other.plant),
+            criterion: pick(&self.criterion, &other.criterion),
+            speed_m_s: pick(&self.speed_m_s, &other.speed_m_s),
+            duration_s: pick(&self.duration_s, &other.duration_s),
+            grip_deg: pick(&self.grip_deg, &other.grip_deg),
+            q: pick(&self.q, &other.q),
+            r: pick(&self.r, &other.r),
+            w1: pick(&self.w1, &other.w1),
+            w2: pick(&self.w2, &other.w2),
+            kp: pick(&self.kp, &other.kp),
+            kd: pick(&self.kd, &other.kd),
+            mpc_apply_moves: pick(&self.mpc_apply_moves, &other.mpc_apply_moves),
+            elbow_wrap: pick(&self.elbow_wrap, &other.elbow_wrap),
+        }
+    }
+
     /// A patch from a JSON value, checked field by field so that every error names its
     /// field: unknown fields, wrong types and non-finite numbers are refused here; ranges
     /// are checked by [`RunParams::from_patch`].

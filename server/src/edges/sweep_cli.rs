@@ -1,0 +1,166 @@
+//! `handwheel sweep` and `handwheel sweep merge` (the command line around
+//! [`crate::sim::sweep`]): a progress bar on a terminal (indicatif), files written
+//! atomically, bad input refused before anything runs.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use indicatif::{ProgressBar, ProgressStyle};
+
+use super::cli::{report_error, RunOptions};
+use super::files::write_atomic;
+use crate::model::Model;
+use crate::sim::sweep::{merge as merge_csv, run_points, to_csv, Shard, SweepAxis, SweepSpec};
+use crate::HandwheelError;
+
+pub struct SweepArgs {
+    pub options: RunOptions,
+    pub vary: Vec<String>,
+    pub list: Option<PathBuf>,
+    pub shard: String,
+    pub runs: bool,
+    pub jobs: Option<usize>,
+    pub out: PathBuf,
+}
+
+fn spec(args: &SweepArgs) -> Result<SweepSpec, HandwheelError> {
+    let base = args.options.to_patch()?;
+    let axes = args
+        .vary
+        .iter()
+        .map(|v| SweepAxis::parse(v))
+        .collect::<Result<Vec<_>, _>>()?;
+    let list = match &args.list {
+        None => Vec::new(),
+        Some(path) => {
+            if !axes.is_empty() {
+                return Err(HandwheelError::invalid(
+                    "list",
+                    "give either --vary or --list, not both",
+                ));
+            }
+            let text = std::fs::read_to_string(path).map_err(|e| {
+                HandwheelError::invalid("list", format!("cannot read {}: {e}", path.display()))
+            })?;
+            let value: serde_json::Value = serde_json::from_str(&text)
+                .map_err(|e| HandwheelError::invalid("list", format!("{}: {e}", path.display())))?;
+            let items = value
+                .as_array()
+                .ok_or_else(|| HandwheelError::invalid("list", "must be a JSON array of objects"))?;
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, v)| {
+                    v.as_object()
+                        .cloned()
+                        .ok_or_else(|| HandwheelError::invalid("list", format!("item {i} is not an object")))
+                })
+                .collect::<Result<Vec<_>, _>>()?
+        }
+    };
+    let spec = SweepSpec { base, axes, list };
+    if spec.is_empty() {
+        return Err(HandwheelError::invalid(
+            "vary",
+            "the sweep has no runs: give --vary NAME=... or --list FILE",
+        ));
+    }
+    Ok(spec)
+}
+
+fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> {
+    let spec = spec(args)?;
+    let shard = Shard::parse(&args.shard)?;
+    let points = spec.points(model, shard)?;
+    if let Some(j) = args.jobs {
+        if j == 0 {
+            return Err(HandwheelError::invalid("jobs", "must be at least 1"));
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| HandwheelError::Io(format!("thread pool: {e}")))?;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| HandwheelError::Io(format!("{}: {e}", args.out.display())))?;
+    let bar = ProgressBar::new(points.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let rows = pool.install(|| run_points(model, &points, args.runs, &|| bar.inc(1)))?;
+    bar.finish_and_clear();
+    if args.runs {
+        for r in &rows {
+            if let Some(out) = &r.output {
+                super::write_run(model, out, &args.out.join("runs").join(r.index.to_string()))?;
+            }
+        }
+    }
+    let name = if shard == Shard::WHOLE {
+        "sweep.csv".to_string()
+    } else {
+        format!("sweep-{}-of-{}.csv", shard.k, shard.n)
+    };
+    let path = args.out.join(&name);
+    write_atomic(&path, to_csv(&spec.columns(), &rows).as_bytes())?;
+    let failed = rows.iter().filter(|r| r.failure.is_some()).count();
+    Ok(format!(
+        "{} runs (shard {}/{} of {}), {} stopped early -> {}",
+        rows.len(),
+        shard.k,
+        shard.n,
+        spec.len(),
+        failed,
+        path.display()
+    ))
+}
+
+pub fn sweep(model: &Model, args: &SweepArgs) -> ExitCode {
+    match run_sweep(model, args) {
+        Ok(line) => {
+            println!("{line}");
+            ExitCode::SUCCESS
+        }
+        Err(e @ HandwheelError::InvalidParameter { .. }) => {
+            report_error(&e);
+            ExitCode::from(2)
+        }
+        Err(e) => {
+            report_error(&e);
+            ExitCode::from(1)
+        }
+    }
+}
+
+pub fn merge(files: &[PathBuf], out: &Path) -> ExitCode {
+    let texts: Result<Vec<(String, String)>, HandwheelError> = files
+        .iter()
+        .map(|f| {
+            std::fs::read_to_string(f)
+                .map(|t| (f.display().to_string(), t))
+                .map_err(|e| HandwheelError::invalid("merge", format!("cannot read {}: {e}", f.display())))
+        })
+        .collect();
+    let result = texts.and_then(|t| merge_csv(&t)).and_then(|(text, missing)| {
+        write_atomic(out, text.as_bytes())?;
+        Ok((text.lines().count().saturating_sub(1), missing))
+    });
+    match result {
+        Ok((n, missing)) => {
+            println!("{n} runs -> {}", out.display());
+            if !missing.is_empty() {
+                eprintln!(
+                    "warning: {} runs missing below the last index (first: {:?})",
+                    missing.len(),
+                    &missing[..missing.len().min(10)]
+                );
+            }
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            report_error(&e);
+            ExitCode::from(2)
+        }
+    }
+}

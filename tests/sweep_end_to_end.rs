@@ -1,0 +1,205 @@
+//! `handwheel sweep` end to end with the real binary: a grid's rows equal single runs of
+//! the same parameters, shards merge back into the whole sweep, a list works, bad input is
+//! refused before anything runs.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_handwheel"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("handwheel-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Header and rows of a CSV, the timing columns (which differ run to run) dropped.
+fn table(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
+    let keep: Vec<usize> = (0..header.len())
+        .filter(|&i| header[i] != "wall_s" && header[i] != "realtime_factor")
+        .collect();
+    let rows = lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            keep.iter().map(|&i| cells[i].to_string()).collect()
+        })
+        .collect();
+    (keep.iter().map(|&i| header[i].clone()).collect(), rows)
+}
+
+const GRID: [&str; 6] = [
+    "--duration",
+    "2",
+    "--vary",
+    "grip_deg=60:90:2",
+    "--vary",
+    "criterion=reaction,torque",
+];
+
+#[test]
+fn a_grid_equals_single_runs_and_shards_merge_into_it() {
+    let dir = scratch("grid");
+    let whole = dir.join("whole");
+    assert!(bin()
+        .arg("sweep")
+        .args(GRID)
+        .arg("--runs")
+        .arg("--out")
+        .arg(&whole)
+        .status()
+        .unwrap()
+        .success());
+    let (header, rows) = table(&whole.join("sweep.csv"));
+    assert_eq!(&header[..3], ["index", "grip_deg", "criterion"]);
+    assert_eq!(rows.len(), 4);
+    let expected = [
+        ("60.0", "reaction"),
+        ("60.0", "torque"),
+        ("90.0", "reaction"),
+        ("90.0", "torque"),
+    ];
+    for (i, (r, (g, c))) in rows.iter().zip(expected).enumerate() {
+        assert_eq!(
+            (r[0].as_str(), r[1].as_str(), r[2].as_str()),
+            (i.to_string().as_str(), g, c)
+        );
+    }
+    // Row 1 equals `handwheel run` with its parameters, figure for figure.
+    let single = dir.join("single");
+    assert!(bin()
+        .args([
+            "run",
+            "--duration",
+            "2",
+            "--grip-deg",
+            "60",
+            "--criterion",
+            "torque",
+            "--out"
+        ])
+        .arg(&single)
+        .status()
+        .unwrap()
+        .success());
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(single.join("summary.json")).unwrap()).unwrap();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let num = |row: usize, name: &str| rows[row][col(name)].parse::<f64>().unwrap();
+    assert_eq!(
+        num(1, "rms_lateral_error_m"),
+        s["rms_lateral_error_m"].as_f64().unwrap()
+    );
+    assert_eq!(
+        num(1, "peak_tau_shoulder_y_nm"),
+        s["peak_tau_nm"]["shoulder_y"].as_f64().unwrap()
+    );
+    assert_eq!(
+        num(1, "peak_wrist_force_n"),
+        s["peak_wrist_force_n"].as_f64().unwrap()
+    );
+    assert_eq!(num(1, "reserve_frames"), s["reserve_frames"].as_f64().unwrap());
+    // --runs: each run's files, the same as the single run's.
+    assert_eq!(
+        std::fs::read_to_string(whole.join("runs/1/timeseries.csv")).unwrap(),
+        std::fs::read_to_string(single.join("timeseries.csv")).unwrap()
+    );
+    // Three shards, merged, give the whole sweep.
+    let shards = dir.join("shards");
+    for k in 1..=3 {
+        assert!(bin()
+            .arg("sweep")
+            .args(GRID)
+            .args(["--shard", &format!("{k}/3"), "--out"])
+            .arg(&shards)
+            .status()
+            .unwrap()
+            .success());
+    }
+    let (_, first) = table(&shards.join("sweep-1-of-3.csv"));
+    assert_eq!(
+        first.iter().map(|r| r[0].as_str()).collect::<Vec<_>>(),
+        ["0", "3"]
+    );
+    let merged = dir.join("merged.csv");
+    let files: Vec<PathBuf> = (1..=3)
+        .map(|k| shards.join(format!("sweep-{k}-of-3.csv")))
+        .collect();
+    assert!(bin()
+        .args(["sweep", "merge"])
+        .args(&files)
+        .arg("--out")
+        .arg(&merged)
+        .status()
+        .unwrap()
+        .success());
+    assert_eq!(table(&merged), table(&whole.join("sweep.csv")));
+    // A shard twice is refused.
+    let out = bin()
+        .args(["sweep", "merge"])
+        .args([&files[0], &files[0]])
+        .arg("--out")
+        .arg(dir.join("twice.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("appears twice"));
+}
+
+#[test]
+fn a_list_runs_and_bad_input_is_refused_before_anything_runs() {
+    let dir = scratch("list");
+    let list = dir.join("list.json");
+    std::fs::write(
+        &list,
+        r#"[{"grip_deg": 75, "kp": 3}, {"plant": "internal", "speed_m_s": 12}]"#,
+    )
+    .unwrap();
+    let out = dir.join("out");
+    assert!(bin()
+        .args(["sweep", "--duration", "1", "--list"])
+        .arg(&list)
+        .arg("--out")
+        .arg(&out)
+        .status()
+        .unwrap()
+        .success());
+    let (header, rows) = table(&out.join("sweep.csv"));
+    assert_eq!(&header[..5], ["index", "grip_deg", "kp", "plant", "speed_m_s"]);
+    assert_eq!(rows[0][1..5], ["75", "3", "", ""]);
+    assert_eq!(rows[1][1..5], ["", "", "internal", "12"]);
+    // The second run of this grid is out of range: nothing runs, nothing is written.
+    let bad = dir.join("bad");
+    let o = bin()
+        .args(["sweep", "--vary", "speed_m_s=10,50", "--out"])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("speed_m_s") && err.contains("[2, 40]") && err.contains("sweep run 1"),
+        "{err}"
+    );
+    assert!(!bad.join("sweep.csv").exists());
+    for (args, needle) in [
+        (vec!["--vary", "grip_deg"], "NAME=V1,V2"),
+        (vec!["--vary", "grip_deg=1,2", "--shard", "3/2"], "K/N"),
+        (vec!["--vary", "colour=1"], "unknown parameter"),
+    ] {
+        let o = bin()
+            .arg("sweep")
+            .args(&args)
+            .arg("--out")
+            .arg(&bad)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&o.stderr).contains(needle), "{args:?}");
+    }
+}
