@@ -91,6 +91,25 @@ pub enum Command {
         #[arg(long, required = true)]
         out: Option<PathBuf>,
     },
+    /// handwheel's force sharing on the frames of an export-opensim folder (motion.mot,
+    /// joint_torques.sto), timed; writes DIR/handwheel_forces.sto and prints JSON.
+    #[command(name = "static-optimization")]
+    StaticOptimization {
+        /// The export-opensim folder.
+        dir: PathBuf,
+        /// The export was made with the elbow wrap.
+        #[arg(long)]
+        elbow_wrap: bool,
+        /// active-set (default) or clarabel.
+        #[arg(long, default_value = "active-set")]
+        solver: String,
+        /// The joint torques, relative to DIR (OpenSim's ID: opensim_id/inverse_dynamics.sto).
+        #[arg(long, default_value = "joint_torques.sto")]
+        torques: String,
+        /// Where the forces go, relative to DIR.
+        #[arg(long = "forces-out", default_value = "handwheel_forces.sto")]
+        forces_out: String,
+    },
     /// Start the studio: the sim server on --addr (loopback by default).
     #[cfg(feature = "server")]
     Serve {
@@ -463,6 +482,42 @@ pub fn main_with(cli: Cli) -> ExitCode {
                 },
             ),
         },
+        Command::StaticOptimization {
+            dir,
+            elbow_wrap,
+            solver,
+            torques,
+            forces_out,
+        } => {
+            let solver = match solver.as_str() {
+                "active-set" => crate::control::SharingSolver::ActiveSet,
+                "clarabel" => crate::control::SharingSolver::Clarabel,
+                other => {
+                    report_error(&HandwheelError::invalid(
+                        "solver",
+                        format!("`{other}` is not one of: active-set, clarabel"),
+                    ));
+                    return ExitCode::from(2);
+                }
+            };
+            match crate::edges::opensim::static_optimization::run(
+                &model,
+                &dir,
+                &torques,
+                &forces_out,
+                elbow_wrap,
+                solver,
+            ) {
+                Ok(t) => {
+                    println!("{}", serde_json::to_string_pretty(&t).expect("plain JSON"));
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    report_error(&e);
+                    ExitCode::from(2)
+                }
+            }
+        }
         Command::ExportOpensim { options, out } => {
             let params = match options.to_params(&model) {
                 Ok(p) => p,

@@ -13,6 +13,7 @@
 //! | `inverse_dynamics_setup.xml` | OpenSim's InverseDynamicsTool on the motion and the loads |
 
 pub mod osim_model;
+pub mod static_optimization;
 pub mod storage;
 
 use std::path::Path;

@@ -1,0 +1,201 @@
+#!/usr/bin/env python3
+"""OpenSim 4.6's StaticOptimization against handwheel's force sharing, side by side.
+
+    $(tools/opensim/venv.sh) tools/opensim/compare_static_optimization.py \
+        [--handwheel target/release/handwheel] [--out DIR] [-- RUN OPTIONS]
+
+1. `handwheel export-opensim RUN OPTIONS --out DIR` writes the run (default: the 10 s lane
+   change with the high-fidelity car).
+2. `handwheel static-optimization DIR` solves handwheel's force sharing (Eq. 6-8) on every
+   frame of that motion and its joint torques, timed (median of 21 passes).
+3. OpenSim's AnalyzeTool runs StaticOptimization on the same motion and external loads,
+   with the exported PathActuators (optimal force = Fmax, activations in [0, 1]) and one
+   reserve CoordinateActuator per coordinate with handwheel's reserve optimal torque,
+   activation exponent 2: the same criterion, sum of squared activations. Timed.
+
+4. handwheel's force sharing once more, on the joint torques of OpenSim's own
+   InverseDynamicsTool (the torques StaticOptimization balances), so that only the
+   optimisers differ.
+
+Prints the per-frame times, their ratio, and the largest force difference over Fmax, for
+the same torques and for handwheel's exact ones (all frames, and the frames where
+OpenSim's reserves stayed below 1e-4 N m), as JSON.
+"""
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+import opensim as osim
+
+COORDS = ["shoulder_z", "shoulder_y", "elbow"]
+
+
+def read_storage(path):
+    with open(path) as f:
+        for line in f:
+            if line.strip() == "endheader":
+                break
+        labels = f.readline().split()
+        data = np.loadtxt(f, ndmin=2)
+    return labels, data
+
+
+def main():
+    here = os.path.dirname(os.path.abspath(__file__))
+    root = os.path.dirname(os.path.dirname(here))
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--handwheel", default=os.path.join(root, "target", "release", "handwheel"))
+    ap.add_argument("--out", help="folder for the export and OpenSim's results (default: a temporary one)")
+    ap.add_argument("--reserve-optimal-torque", type=float, default=1e-3,
+                    help="handwheel's reserve optimal torque (assets/model/control.toml), N m")
+    ap.add_argument("--json", help="also write the result here")
+    ap.add_argument("run_options", nargs="*")
+    args = ap.parse_args()
+    out = args.out or tempfile.mkdtemp(prefix="handwheel-so-")
+    os.makedirs(out, exist_ok=True)
+    osim.Logger.setLevelString("error")
+
+    subprocess.run([args.handwheel, "export-opensim", *args.run_options, "--out", out], check=True,
+                   stdout=subprocess.DEVNULL)
+    wrap = "--elbow-wrap" in args.run_options and "true" in args.run_options
+    hw = json.loads(subprocess.run([args.handwheel, "static-optimization", out] + (["--elbow-wrap"] if wrap else []),
+                                   check=True, capture_output=True, text=True).stdout)
+
+    model = osim.Model(os.path.join(out, "arm.osim"))
+    for c in COORDS:
+        reserve = osim.CoordinateActuator(c)
+        reserve.setName(f"{c}_reserve")
+        reserve.setOptimalForce(args.reserve_optimal_torque)
+        reserve.setMinControl(-1e12)
+        reserve.setMaxControl(1e12)
+        model.addForce(reserve)
+    model.initSystem()
+    model.printToXML(os.path.join(out, "arm_with_reserves.osim"))
+    _, motion = read_storage(os.path.join(out, "motion.mot"))
+    t0, t1 = float(motion[0, 0]), float(motion[-1, 0])
+    setup = f"""<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+  <AnalyzeTool name="opensim">
+    <model_file>arm_with_reserves.osim</model_file>
+    <replace_force_set>false</replace_force_set>
+    <results_directory>opensim_so</results_directory>
+    <initial_time>{t0}</initial_time>
+    <final_time>{t1}</final_time>
+    <solve_for_equilibrium_for_auxiliary_states>false</solve_for_equilibrium_for_auxiliary_states>
+    <AnalysisSet name="Analyses">
+      <objects>
+        <StaticOptimization name="StaticOptimization">
+          <on>true</on>
+          <start_time>{t0}</start_time>
+          <end_time>{t1}</end_time>
+          <step_interval>1</step_interval>
+          <in_degrees>true</in_degrees>
+          <use_model_force_set>true</use_model_force_set>
+          <activation_exponent>2</activation_exponent>
+          <use_muscle_physiology>true</use_muscle_physiology>
+          <optimizer_convergence_criterion>1e-10</optimizer_convergence_criterion>
+          <optimizer_max_iterations>500</optimizer_max_iterations>
+        </StaticOptimization>
+      </objects>
+    </AnalysisSet>
+    <external_loads_file>external_loads.xml</external_loads_file>
+    <coordinates_file>motion.mot</coordinates_file>
+    <lowpass_cutoff_frequency_for_coordinates>-1</lowpass_cutoff_frequency_for_coordinates>
+  </AnalyzeTool>
+</OpenSimDocument>
+"""
+    with open(os.path.join(out, "static_optimization_setup.xml"), "w") as f:
+        f.write(setup)
+    cwd = os.getcwd()
+    os.chdir(out)
+    try:
+        tool = osim.AnalyzeTool("static_optimization_setup.xml")
+        start = time.perf_counter()
+        tool.run()
+        opensim_s = time.perf_counter() - start
+    finally:
+        os.chdir(cwd)
+    labels, so_forces = read_storage(os.path.join(out, "opensim_so", "opensim_StaticOptimization_force.sto"))
+    fmax = {}
+    forces_set = model.getForceSet()
+    for name in [l for l in read_storage(os.path.join(out, "handwheel_forces.sto"))[0][1:] if not l.endswith("_reserve")]:
+        fmax[name] = osim.PathActuator.safeDownCast(forces_set.get(name)).getOptimalForce()
+
+    # The same frames shared by handwheel from OpenSim's own inverse dynamics (the torques
+    # StaticOptimization balances), so that only the optimisers differ.
+    cwd = os.getcwd()
+    os.chdir(out)
+    try:
+        osim.InverseDynamicsTool("inverse_dynamics_setup.xml").run()
+    finally:
+        os.chdir(cwd)
+    subprocess.run([args.handwheel, "static-optimization", out, "--torques", "opensim_id/inverse_dynamics.sto",
+                    "--forces-out", "handwheel_forces_on_opensim_id.sto"] + (["--elbow-wrap"] if wrap else []),
+                   check=True, capture_output=True)
+
+    r_opt = args.reserve_optimal_torque
+
+    def cost(row, labels):
+        """Eq. 7 with the reserves: sum of squared activations."""
+        muscles = sum((row[labels.index(n)] / fmax[n]) ** 2 for n in fmax)
+        return muscles + sum((row[labels.index(f"{c}_reserve")] / r_opt) ** 2 for c in COORDS)
+
+    def difference(file):
+        hw_labels, hw_forces = read_storage(os.path.join(out, file))
+        worst = worst_clean = worst_optimal = 0.0
+        worst_at = None
+        frames = clean = opensim_worse = 0
+        for k in range(hw_forces.shape[0]):
+            t = hw_forces[k, 0]
+            j = int(np.argmin(np.abs(so_forces[:, 0] - t)))
+            if abs(so_forces[j, 0] - t) > 1e-9:
+                continue
+            frames += 1
+            reserves = [abs(so_forces[j, labels.index(f"{c}_reserve")]) for c in COORDS]
+            d = max(abs(so_forces[j, labels.index(n)] - hw_forces[k, hw_labels.index(n)]) / fmax[n]
+                    for n in fmax)
+            # Where OpenSim's optimiser stopped at a costlier point than handwheel's, the
+            # two are not both optima of the same problem.
+            c_so, c_hw = cost(so_forces[j], labels), cost(hw_forces[k], hw_labels)
+            if c_so > c_hw * (1 + 1e-6) + 1e-9:
+                opensim_worse += 1
+            else:
+                worst_optimal = max(worst_optimal, d)
+            if d > worst:
+                worst, worst_at = d, float(t)
+            if max(reserves) < 1e-4:
+                clean += 1
+                worst_clean = max(worst_clean, d)
+        return {"frames_compared": frames, "frames_without_reserves": clean,
+                "max_over_fmax": worst, "max_at_s": worst_at, "max_over_fmax_without_reserves": worst_clean,
+                "frames_where_opensim_stopped_costlier": opensim_worse,
+                "max_over_fmax_where_both_optimal": worst_optimal}
+
+    n = hw["frames"]
+    result = {
+        "opensim_version": osim.GetVersion(),
+        "frames": n,
+        "opensim_static_optimization_per_frame_s": opensim_s / n,
+        "handwheel_force_sharing_per_frame_s": hw["per_frame_s"],
+        "ratio": (opensim_s / n) / hw["per_frame_s"],
+        "force_difference_same_torques": difference("handwheel_forces_on_opensim_id.sto"),
+        "force_difference_handwheel_torques": difference("handwheel_forces.sto"),
+        "folder": out,
+    }
+    text = json.dumps(result, indent=1)
+    print(text)
+    if args.json:
+        with open(args.json, "w") as f:
+            f.write(text + "\n")
+    if not args.out:
+        shutil.rmtree(out, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
