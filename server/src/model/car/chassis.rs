@@ -98,25 +98,12 @@ pub fn straight_running(car: &CarModel, speed_m_s: f64) -> CarState {
     s
 }
 
-/// The equations of motion at `state` with the steering wheel at `theta_sw` (rad) turning
-/// at `theta_sw_dot`, the set speed `speed_set` and gravity `g`.
-pub fn evaluate(
-    car: &CarModel,
-    state: &CarState,
-    theta_sw: f64,
-    theta_sw_dot: f64,
-    speed_set: f64,
-    g: f64,
-) -> CarEval {
+/// Compression of each corner (bump positive, m), its rate, and the suspension force
+/// (spring, damper, anti-roll bar; N).
+fn suspension(car: &CarModel, state: &CarState) -> ([f64; 4], [f64; 4], [f64; 4]) {
     let ch = &car.chassis;
     let su = &car.suspension;
     let pos = corner_positions(car);
-    let (u, v, r) = (state[U], state[V], state[R]);
-    let rack = car.rack_m_per_rad * theta_sw;
-    let radius = car.tyre.rolling_radius_m;
-    let m_s = sprung_mass(car);
-
-    // Suspension: compression, its rate and force at each corner.
     let mut travel = [0.0; 4];
     let mut travel_rate = [0.0; 4];
     for i in 0..4 {
@@ -140,37 +127,58 @@ pub fn evaluate(
         su.front_antiroll_nm_per_rad / (ch.front_track_m * ch.front_track_m) * (travel[0] - travel[1]);
     let arb_r = su.rear_antiroll_nm_per_rad / (ch.rear_track_m * ch.rear_track_m) * (travel[2] - travel[3]);
     let arb = [arb_f, -arb_f, arb_r, -arb_r];
-    let suspension: [f64; 4] =
+    let force: [f64; 4] =
         std::array::from_fn(|i| spring[i] * travel[i] + damper[i] * travel_rate[i] + arb[i]);
+    (travel, travel_rate, force)
+}
 
-    // Kinematics of each corner from the K&C tables.
-    let kc: [CornerKinematics; 4] = [
-        front_corner(car, false, travel[0], rack),
-        front_corner(car, true, travel[1], rack),
-        car.rear_table.at(travel[2], 0.0),
-        mirror(&car.rear_table.at(travel[3], 0.0)),
-    ];
+/// The two corners of one axle (0: front, 1: rear): kinematics from the K&C tables, loads
+/// with the axle's geometric transfer (its lateral force through its roll centre, which
+/// needs that force: two passes), tyre forces.
+fn axle_corners(
+    car: &CarModel,
+    state: &CarState,
+    axle: usize,
+    travel: &[f64; 4],
+    suspension: &[f64; 4],
+    rack: f64,
+    g: f64,
+) -> [Corner; 2] {
+    let ch = &car.chassis;
+    let kc: [CornerKinematics; 2] = if axle == 0 {
+        [
+            front_corner(car, false, travel[0], rack),
+            front_corner(car, true, travel[1], rack),
+        ]
+    } else {
+        [
+            car.rear_table.at(travel[2], 0.0),
+            mirror(&car.rear_table.at(travel[3], 0.0)),
+        ]
+    };
     let statics = static_loads(car, g);
-    let tyres = [&car.front_tyre, &car.front_tyre, &car.rear_tyre, &car.rear_tyre];
-
-    // Tyre forces; the geometric load transfer needs the axle forces: two passes.
-    let mut corners = [Corner::default(); 4];
-    let mut axle_fy = [0.0; 2];
+    let tyre = if axle == 0 {
+        &car.front_tyre
+    } else {
+        &car.rear_tyre
+    };
+    let track = if axle == 0 {
+        ch.front_track_m
+    } else {
+        ch.rear_track_m
+    };
+    let mut corners = [Corner::default(); 2];
+    let mut axle_fy = 0.0;
     for _pass in 0..2 {
-        for i in 0..4 {
-            let axle = i / 2;
-            let track = if axle == 0 {
-                ch.front_track_m
-            } else {
-                ch.rear_track_m
-            };
+        for k in 0..2 {
+            let i = 2 * axle + k;
             let side = if i % 2 == 0 { -1.0 } else { 1.0 }; // a left force loads the right wheel
-            let geometric = side * axle_fy[axle] * kc[i].roll_centre_height_m / track;
+            let geometric = side * axle_fy * kc[k].roll_centre_height_m / track;
             let fz = (statics[i] + suspension[i] + geometric).max(0.0);
-            let (sd, cd) = kc[i].steer_rad.sin_cos();
-            let f = tyres[i].forces(fz, state[KAPPA + i], state[TAN_ALPHA + i].atan());
-            corners[i] = Corner {
-                kinematics: kc[i],
+            let (sd, cd) = kc[k].steer_rad.sin_cos();
+            let f = tyre.forces(fz, state[KAPPA + i], state[TAN_ALPHA + i].atan());
+            corners[k] = Corner {
+                kinematics: kc[k],
                 travel_m: travel[i],
                 fz_n: fz,
                 fx_n: f.fx_n,
@@ -179,11 +187,56 @@ pub fn evaluate(
                 body_force_n: [f.fx_n * cd - f.fy_n * sd, f.fx_n * sd + f.fy_n * cd],
             };
         }
-        axle_fy = [
-            corners[0].body_force_n[1] + corners[1].body_force_n[1],
-            corners[2].body_force_n[1] + corners[3].body_force_n[1],
-        ];
+        axle_fy = corners[0].body_force_n[1] + corners[1].body_force_n[1];
     }
+    corners
+}
+
+/// Torque on the steering wheel (N m): the front tyres' moments about the kingpins by
+/// virtual work, plus the column's friction and damping.
+fn steer_torque(car: &CarModel, front: &[Corner; 2], travel: &[f64; 4], rack: f64, theta_sw_dot: f64) -> f64 {
+    let mut steer_torque_nm = column_torque(car, theta_sw_dot);
+    for (i, c) in front.iter().enumerate() {
+        let (sd, cd) = c.kinematics.steer_rad.sin_cos();
+        let heading = Vec3::new(cd, sd, 0.0);
+        let left = Vec3::new(-sd, cd, 0.0);
+        let force = heading * c.fx_n + left * c.fy_n + Vec3::z() * c.fz_n;
+        let moment = kingpin_moment(&c.kinematics, &force, c.mz_nm);
+        steer_torque_nm += moment * kingpin_rate(car, i == 1, travel[i], rack);
+    }
+    steer_torque_nm
+}
+
+/// Only the torque on the steering wheel at `state` with the wheel at `theta_sw` turning at
+/// `theta_sw_dot`: the front axle's part of [`evaluate`], the same numbers.
+pub fn steer_torque_only(car: &CarModel, state: &CarState, theta_sw: f64, theta_sw_dot: f64, g: f64) -> f64 {
+    let rack = car.rack_m_per_rad * theta_sw;
+    let (travel, _, suspension) = suspension(car, state);
+    let front = axle_corners(car, state, 0, &travel, &suspension, rack, g);
+    steer_torque(car, &front, &travel, rack, theta_sw_dot)
+}
+
+/// The equations of motion at `state` with the steering wheel at `theta_sw` (rad) turning
+/// at `theta_sw_dot`, the set speed `speed_set` and gravity `g`.
+pub fn evaluate(
+    car: &CarModel,
+    state: &CarState,
+    theta_sw: f64,
+    theta_sw_dot: f64,
+    speed_set: f64,
+    g: f64,
+) -> CarEval {
+    let ch = &car.chassis;
+    let pos = corner_positions(car);
+    let (u, v, r) = (state[U], state[V], state[R]);
+    let rack = car.rack_m_per_rad * theta_sw;
+    let radius = car.tyre.rolling_radius_m;
+    let m_s = sprung_mass(car);
+    let (travel, _, suspension) = suspension(car, state);
+    let front = axle_corners(car, state, 0, &travel, &suspension, rack, g);
+    let rear = axle_corners(car, state, 1, &travel, &suspension, rack, g);
+    let corners = [front[0], front[1], rear[0], rear[1]];
+    let tyres = [&car.front_tyre, &car.front_tyre, &car.rear_tyre, &car.rear_tyre];
 
     let mut d = [0.0; N_STATE];
     // Planar motion.
@@ -241,16 +294,7 @@ pub fn evaluate(
         d[OMEGA + i] = (torque - c.fx_n * radius - resistance) / car.tyre.spin_inertia_kg_m2;
     }
 
-    // Torque on the steering wheel.
-    let mut steer_torque_nm = column_torque(car, theta_sw_dot);
-    for (i, c) in corners.iter().enumerate().take(2) {
-        let (sd, cd) = c.kinematics.steer_rad.sin_cos();
-        let heading = Vec3::new(cd, sd, 0.0);
-        let left = Vec3::new(-sd, cd, 0.0);
-        let force = heading * c.fx_n + left * c.fy_n + Vec3::z() * c.fz_n;
-        let moment = kingpin_moment(&c.kinematics, &force, c.mz_nm);
-        steer_torque_nm += moment * kingpin_rate(car, i == 1, travel[i], rack);
-    }
+    let steer_torque_nm = steer_torque(car, &front, &travel, rack, theta_sw_dot);
 
     CarEval {
         derivative: d,

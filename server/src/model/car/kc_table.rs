@@ -29,6 +29,8 @@ pub struct CornerKinematics {
 }
 
 const N_FIELDS: usize = 15;
+/// Index of `kingpin_rotation_rad` in the table's rows.
+const KINGPIN_ROTATION: usize = 12;
 
 impl CornerKinematics {
     fn to_array(self) -> [f64; N_FIELDS] {
@@ -147,8 +149,8 @@ impl KcTable {
         Self::build(travel, rack, |z, _| rear_corner(hp, wheel_radius, z))
     }
 
-    /// Bilinear interpolation (clamped to the grid).
-    pub fn at(&self, travel_m: f64, rack_m: f64) -> CornerKinematics {
+    /// The grid cell around (travel, rack) and the fractions within it (clamped).
+    fn cell(&self, travel_m: f64, rack_m: f64) -> ([usize; 4], f64, f64) {
         let locate = |x: f64, min: f64, step: f64, n: usize| {
             if n == 1 {
                 return (0, 0, 0.0);
@@ -159,14 +161,34 @@ impl KcTable {
         };
         let (i0, i1, ti) = locate(travel_m, self.travel_min, self.travel_step, self.n_travel);
         let (j0, j1, tj) = locate(rack_m, self.rack_min, self.rack_step, self.n_rack);
-        let v = |i: usize, j: usize| &self.values[i * self.n_rack + j];
+        let at = |i: usize, j: usize| i * self.n_rack + j;
+        ([at(i0, j0), at(i0, j1), at(i1, j0), at(i1, j1)], ti, tj)
+    }
+
+    fn interpolate(&self, cell: &[usize; 4], ti: f64, tj: f64, k: usize) -> f64 {
+        let v = |c: usize| self.values[cell[c]][k];
+        let a = v(0) * (1.0 - tj) + v(1) * tj;
+        let b = v(2) * (1.0 - tj) + v(3) * tj;
+        a * (1.0 - ti) + b * ti
+    }
+
+    /// Bilinear interpolation (clamped to the grid).
+    pub fn at(&self, travel_m: f64, rack_m: f64) -> CornerKinematics {
+        let (cell, ti, tj) = self.cell(travel_m, rack_m);
+        let [v00, v01, v10, v11] = cell.map(|c| &self.values[c]);
         let mut out = [0.0; N_FIELDS];
-        for (k, o) in out.iter_mut().enumerate() {
-            let a = v(i0, j0)[k] * (1.0 - tj) + v(i0, j1)[k] * tj;
-            let b = v(i1, j0)[k] * (1.0 - tj) + v(i1, j1)[k] * tj;
-            *o = a * (1.0 - ti) + b * ti;
+        for k in 0..N_FIELDS {
+            let a = v00[k] * (1.0 - tj) + v01[k] * tj;
+            let b = v10[k] * (1.0 - tj) + v11[k] * tj;
+            out[k] = a * (1.0 - ti) + b * ti;
         }
         CornerKinematics::from_array(&out)
+    }
+
+    /// Only the kingpin rotation of [`Self::at`] (the same number, a fifteenth of the work).
+    pub fn kingpin_rotation_at(&self, travel_m: f64, rack_m: f64) -> f64 {
+        let (cell, ti, tj) = self.cell(travel_m, rack_m);
+        self.interpolate(&cell, ti, tj, KINGPIN_ROTATION)
     }
 
     /// Largest closure residual over the whole table.

@@ -55,7 +55,15 @@ pub fn mirror(kc: &CornerKinematics) -> CornerKinematics {
 /// d(kingpin rotation)/d(steering-wheel angle) of a front corner (rad/rad).
 pub fn kingpin_rate(car: &CarModel, right: bool, travel_m: f64, rack_m: f64) -> f64 {
     let h = 2e-4;
-    let up = front_corner(car, right, travel_m, rack_m + h).kingpin_rotation_rad;
-    let down = front_corner(car, right, travel_m, rack_m - h).kingpin_rotation_rad;
+    // The right corner is the left one's mirror at -rack, its rotation negated.
+    let rotation = |rack: f64| {
+        if right {
+            -car.front_table.kingpin_rotation_at(travel_m, -rack)
+        } else {
+            car.front_table.kingpin_rotation_at(travel_m, rack)
+        }
+    };
+    let up = rotation(rack_m + h);
+    let down = rotation(rack_m - h);
     (up - down) / (2.0 * h) * car.rack_m_per_rad
 }

@@ -1,7 +1,9 @@
 //! The high-fidelity car as a plant of the closed loop (`--plant vehicle`): the torque on
 //! the steering wheel comes from the tyres through the steering system.
 
-use super::chassis::{evaluate, straight_running, CarEval, CarState, N_STATE, PSI, R, V, X, Y};
+use super::chassis::{
+    evaluate, steer_torque_only, straight_running, CarEval, CarState, N_STATE, PSI, R, V, X, Y,
+};
 use super::CarModel;
 use crate::model::plant::{CarPose, Plant};
 
@@ -73,7 +75,7 @@ impl VehiclePlant {
 
 impl Plant for VehiclePlant {
     fn steer_torque_nm(&self, theta: f64, theta_dot: f64) -> f64 {
-        self.evaluate(theta, theta_dot).steer_torque_nm
+        steer_torque_only(&self.car, &self.state, theta, theta_dot, self.gravity_m_s2)
     }
 
     fn advance(&mut self, dt: f64, theta_start: f64, theta_end: f64) {
