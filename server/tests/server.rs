@@ -397,3 +397,53 @@ async fn the_report_is_built_and_served_by_the_studio() {
     assert_eq!(s, 404);
     assert!(String::from_utf8_lossy(&body).contains("not a file of the report"));
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_small_sweep_from_the_studio_matches_single_runs() {
+    let server = start("sweep").await;
+    let body = r#"{"params": {"duration_s": 1.0, "plant": "internal"}, "vary": {"name": "grip_deg", "values": [60, 90]}}"#;
+    let (s, bytes) = http(&server, "POST", "/api/sweeps", body).await;
+    assert_eq!(s, 200, "{}", String::from_utf8_lossy(&bytes));
+    let r: Value = serde_json::from_slice(&bytes).unwrap();
+    let rows = r["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[1]["value"], 90);
+    // The second row is the run of those parameters, figure for figure.
+    let (_, one) = http(
+        &server,
+        "POST",
+        "/api/runs",
+        r#"{"duration_s": 1.0, "plant": "internal", "grip_deg": 90}"#,
+    )
+    .await;
+    let one: Value = serde_json::from_slice(&one).unwrap();
+    for key in [
+        "rms_lateral_error_m",
+        "peak_wrist_force_n",
+        "reserve_frames",
+        "co_contraction_index",
+    ] {
+        assert_eq!(rows[1]["summary"][key], one["summary"][key], "{key}");
+    }
+    assert_eq!(rows[1]["summary"]["peak_tau_nm"], one["summary"]["peak_tau_nm"]);
+    // Bad input names its field; too many runs are refused.
+    let (s, bytes) = http(
+        &server,
+        "POST",
+        "/api/sweeps",
+        r#"{"vary": {"name": "grip_deg", "values": [60, 500]}}"#,
+    )
+    .await;
+    assert_eq!(s, 400);
+    let e: Value = serde_json::from_slice(&bytes).unwrap();
+    assert_eq!(e["field"], "grip_deg");
+    assert!(e["message"].as_str().unwrap().contains("[0, 180]"));
+    let many: Vec<String> = (0..65).map(|i| (30 + i).to_string()).collect();
+    let body = format!(
+        r#"{{"vary": {{"name": "grip_deg", "values": [{}]}}}}"#,
+        many.join(",")
+    );
+    let (s, bytes) = http(&server, "POST", "/api/sweeps", &body).await;
+    assert_eq!(s, 400);
+    assert!(String::from_utf8_lossy(&bytes).contains("1 to 64"));
+}

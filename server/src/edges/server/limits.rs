@@ -13,6 +13,8 @@ pub const FRAME_BUFFER: usize = 128;
 /// Range of the paced playback factor (x real time).
 pub const MIN_PLAYBACK_FACTOR: f64 = 0.01;
 pub const MAX_PLAYBACK_FACTOR: f64 = 1000.0;
+/// Runs in one sweep started from the studio (`POST /api/sweeps`).
+pub const MAX_SWEEP_RUNS: usize = 64;
 /// Longest recording name (bytes).
 pub const MAX_RECORDING_NAME: usize = 128;
 /// How long a shutdown waits for runs to finish their recordings.

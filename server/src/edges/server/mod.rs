@@ -7,6 +7,7 @@ pub mod http;
 pub mod limits;
 pub mod report;
 pub mod runner;
+pub mod sweep;
 pub mod ws;
 
 use std::net::SocketAddr;
@@ -61,6 +62,7 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/api/runs", post(http::post_run))
         .route("/api/recordings", get(http::list_recordings))
         .route("/api/report", post(report::post_report))
+        .route("/api/sweeps", post(sweep::post_sweep))
         .route("/report/{name}", get(report::get_report_file))
         .route("/api/recordings/{name}", get(http::download_recording))
         .route("/ws", get(ws::upgrade))
