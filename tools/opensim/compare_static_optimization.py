@@ -33,17 +33,15 @@ import time
 import numpy as np
 import opensim as osim
 
-COORDS = ["shoulder_z", "shoulder_y", "elbow"]
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from check_export import COORDS, read_storage  # noqa: E402
 
 
-def read_storage(path):
-    with open(path) as f:
-        for line in f:
-            if line.strip() == "endheader":
-                break
-        labels = f.readline().split()
-        data = np.loadtxt(f, ndmin=2)
+def table(path):
+    """Labels and numbers of a storage file."""
+    _, labels, data = read_storage(path)
     return labels, data
+
 
 
 def main():
@@ -77,7 +75,7 @@ def main():
         model.addForce(reserve)
     model.initSystem()
     model.printToXML(os.path.join(out, "arm_with_reserves.osim"))
-    _, motion = read_storage(os.path.join(out, "motion.mot"))
+    _, motion = table(os.path.join(out, "motion.mot"))
     t0, t1 = float(motion[0, 0]), float(motion[-1, 0])
     setup = f"""<?xml version="1.0" encoding="UTF-8" ?>
 <OpenSimDocument Version="40000">
@@ -121,10 +119,10 @@ def main():
         opensim_s = time.perf_counter() - start
     finally:
         os.chdir(cwd)
-    labels, so_forces = read_storage(os.path.join(out, "opensim_so", "opensim_StaticOptimization_force.sto"))
+    labels, so_forces = table(os.path.join(out, "opensim_so", "opensim_StaticOptimization_force.sto"))
     fmax = {}
     forces_set = model.getForceSet()
-    for name in [l for l in read_storage(os.path.join(out, "handwheel_forces.sto"))[0][1:] if not l.endswith("_reserve")]:
+    for name in [l for l in table(os.path.join(out, "handwheel_forces.sto"))[0][1:] if not l.endswith("_reserve")]:
         fmax[name] = osim.PathActuator.safeDownCast(forces_set.get(name)).getOptimalForce()
 
     # The same frames shared by handwheel from OpenSim's own inverse dynamics (the torques
@@ -147,7 +145,7 @@ def main():
         return muscles + sum((row[labels.index(f"{c}_reserve")] / r_opt) ** 2 for c in COORDS)
 
     def difference(file):
-        hw_labels, hw_forces = read_storage(os.path.join(out, file))
+        hw_labels, hw_forces = table(os.path.join(out, file))
         worst = worst_clean = worst_optimal = 0.0
         worst_at = None
         frames = clean = opensim_worse = 0

@@ -315,6 +315,17 @@ pub fn write_rrd(_: &Model, _: &RunOutput, _: &Path) -> Result<(), HandwheelErro
     ))
 }
 
+/// Parse the RUN OPTIONS and run; a bad option or a run that cannot start is reported and
+/// gives exit status 2.
+fn run_options(model: &Model, options: &RunOptions) -> Result<RunOutput, ExitCode> {
+    let report = |e: HandwheelError| {
+        report_error(&e);
+        ExitCode::from(2)
+    };
+    let params = options.to_params(model).map_err(report)?;
+    run(model, &params).map_err(report)
+}
+
 pub fn main_with(cli: Cli) -> ExitCode {
     let model = match Model::paper() {
         Ok(m) => m,
@@ -519,19 +530,9 @@ pub fn main_with(cli: Cli) -> ExitCode {
             }
         }
         Command::ExportOpensim { options, out } => {
-            let params = match options.to_params(&model) {
-                Ok(p) => p,
-                Err(e) => {
-                    report_error(&e);
-                    return ExitCode::from(2);
-                }
-            };
-            let output = match run(&model, &params) {
+            let output = match run_options(&model, &options) {
                 Ok(o) => o,
-                Err(e) => {
-                    report_error(&e);
-                    return ExitCode::from(2);
-                }
+                Err(code) => return code,
             };
             if let Err(e) = crate::edges::opensim::export(&model, &output, &out) {
                 report_error(&e);
@@ -552,19 +553,9 @@ pub fn main_with(cli: Cli) -> ExitCode {
             ExitCode::SUCCESS
         }
         Command::Run { options, out, rrd } => {
-            let params = match options.to_params(&model) {
-                Ok(p) => p,
-                Err(e) => {
-                    report_error(&e);
-                    return ExitCode::from(2);
-                }
-            };
-            let output = match run(&model, &params) {
+            let output = match run_options(&model, &options) {
                 Ok(o) => o,
-                Err(e) => {
-                    report_error(&e);
-                    return ExitCode::from(2);
-                }
+                Err(code) => return code,
             };
             if let Err(e) = write_run(&model, &output, &out) {
                 report_error(&e);

@@ -33,7 +33,7 @@ pub const FIGURES: [(&str, &str); 6] = [
     ),
     (
         "fig11_grip_study.png",
-        "Fig. 11: sinusoidal steering at several grips: wheel angle and peak joint torques",
+        "Fig. 11: sinusoidal steering at several grips: wheel angle (the same for every grip: the MPC does not see the grip) and peak joint torques",
     ),
 ];
 

@@ -96,24 +96,35 @@ pub async fn post_run(State(state): State<Arc<AppState>>, body: Bytes) -> Respon
         Ok(p) => p,
         Err(e) => return error_response(400, &e),
     };
+    with_run_slot(&state, "runs", move |worker| {
+        runner::run(worker, &params, Playback::Max, &AtomicBool::new(false), |_| true)
+            .map(|(summary, recording)| json!({ "summary": summary, "recording": recording }))
+    })
+    .await
+}
+
+/// Take one of the run slots (503 naming `field` if none is free), do `work` on the
+/// blocking pool, answer its JSON or its error.
+pub async fn with_run_slot<F>(state: &Arc<AppState>, field: &str, work: F) -> Response
+where
+    F: FnOnce(&AppState) -> Result<serde_json::Value, HandwheelError> + Send + 'static,
+{
     let Ok(permit) = state.run_slots.clone().try_acquire_owned() else {
         return error_response(
             503,
-            &HandwheelError::invalid("runs", "too many concurrent runs; try again shortly"),
+            &HandwheelError::invalid(field, "too many concurrent runs; try again shortly"),
         );
     };
     let worker = state.clone();
     let result = tokio::task::spawn_blocking(move || {
         let _permit = permit;
-        runner::run(&worker, &params, Playback::Max, &AtomicBool::new(false), |_| true)
+        work(&worker)
     })
     .await;
     match result {
-        Ok(Ok((summary, recording))) => {
-            Json(json!({ "summary": summary, "recording": recording })).into_response()
-        }
+        Ok(Ok(value)) => Json(value).into_response(),
         Ok(Err(e)) => error_response(500, &e),
-        Err(e) => error_response(500, &HandwheelError::Io(format!("run task failed: {e}"))),
+        Err(e) => error_response(500, &HandwheelError::Io(format!("{field} task failed: {e}"))),
     }
 }
 

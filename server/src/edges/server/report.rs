@@ -7,10 +7,9 @@ use std::sync::Arc;
 use axum::extract::{Path, State};
 use axum::http::header;
 use axum::response::{IntoResponse, Response};
-use axum::Json;
 use serde_json::json;
 
-use super::http::error_response;
+use super::http::{error_response, with_run_slot};
 use super::AppState;
 use crate::edges::report::{figures::FIGURES, write_report};
 use crate::sim::PlantKind;
@@ -28,23 +27,11 @@ fn report_dir(state: &AppState) -> std::path::PathBuf {
 
 /// `POST /api/report`: build the report (the paper's cases with the high-fidelity car).
 pub async fn post_report(State(state): State<Arc<AppState>>) -> Response {
-    let Ok(permit) = state.run_slots.clone().try_acquire_owned() else {
-        return error_response(
-            503,
-            &HandwheelError::invalid("report", "too many concurrent runs; try again shortly"),
-        );
-    };
-    let worker = state.clone();
-    let result = tokio::task::spawn_blocking(move || {
-        let _permit = permit;
-        write_report(&worker.model, PlantKind::Vehicle, &report_dir(&worker))
+    with_run_slot(&state, "report", |worker| {
+        write_report(&worker.model, PlantKind::Vehicle, &report_dir(worker))
+            .map(|report| json!({ "report": report, "url": "/report/report.html" }))
     })
-    .await;
-    match result {
-        Ok(Ok(report)) => Json(json!({ "report": report, "url": "/report/report.html" })).into_response(),
-        Ok(Err(e)) => error_response(500, &e),
-        Err(e) => error_response(500, &HandwheelError::Io(format!("report task failed: {e}"))),
-    }
+    .await
 }
 
 /// `GET /report/FILE`: one of the report's files, by its exact name.

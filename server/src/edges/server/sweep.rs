@@ -8,11 +8,10 @@ use std::sync::Arc;
 
 use axum::body::Bytes;
 use axum::extract::State;
-use axum::response::{IntoResponse, Response};
-use axum::Json;
+use axum::response::Response;
 use serde_json::{json, Value};
 
-use super::http::error_response;
+use super::http::{error_response, with_run_slot};
 use super::limits::{MAX_SERVER_RUN_S, MAX_SWEEP_RUNS};
 use super::AppState;
 use crate::sim::sweep::{run_points, Shard, SweepAxis, SweepSpec};
@@ -75,31 +74,17 @@ pub async fn post_sweep(State(state): State<Arc<AppState>>, body: Bytes) -> Resp
             ),
         );
     }
-    let Ok(permit) = state.run_slots.clone().try_acquire_owned() else {
-        return error_response(
-            503,
-            &HandwheelError::invalid("runs", "too many concurrent runs; try again shortly"),
-        );
-    };
-    let worker = state.clone();
-    let result = tokio::task::spawn_blocking(move || {
-        let _permit = permit;
-        run_points(&worker.model, &points, false, &|| {})
+    let name = value["vary"]["name"].as_str().unwrap_or_default().to_string();
+    with_run_slot(&state, "runs", move |worker| {
+        let rows = run_points(&worker.model, &points, false, &|| {})?;
+        let rows: Vec<Value> = rows
+            .iter()
+            .map(|r| {
+                json!({"index": r.index, "value": r.values.get(&name),
+                       "summary": r.summary, "failure": r.failure})
+            })
+            .collect();
+        Ok(json!({ "vary": name, "rows": rows }))
     })
-    .await;
-    match result {
-        Ok(Ok(rows)) => {
-            let name = value["vary"]["name"].clone();
-            let rows: Vec<Value> = rows
-                .iter()
-                .map(|r| {
-                    json!({"index": r.index, "value": r.values.get(name.as_str().unwrap_or("")),
-                           "summary": r.summary, "failure": r.failure})
-                })
-                .collect();
-            Json(json!({ "vary": name, "rows": rows })).into_response()
-        }
-        Ok(Err(e)) => error_response(500, &e),
-        Err(e) => error_response(500, &HandwheelError::Io(format!("sweep task failed: {e}"))),
-    }
+    .await
 }
