@@ -15,7 +15,7 @@
 //!
 //! and the wrist reaction follows from the arm's equation, `F = J^-T (M qdd + b - tau)`.
 
-use super::arm_dynamics::{forward_pass, inverse_dynamics, kinetic_energy, mass_matrix, potential_energy};
+use super::arm_dynamics::{forward_pass, inverse_dynamics, kinetic_energy, potential_energy};
 use super::kinematics::{inverse_kinematics, ArmFrames, IkFailure};
 use super::wheel::GripPoint;
 use super::{Model, N_JOINTS};
@@ -36,7 +36,6 @@ pub struct ChainState {
     pub h: Vec3,
     pub jacobian: Mat3,
     pub jacobian_inv: Mat3,
-    pub mass_matrix: Mat3,
     /// M H thetadot^2 + b(q, qd): the arm's inverse dynamics at thetadd = 0.
     pub c0: Vec3,
     /// M G.
@@ -117,9 +116,16 @@ impl ChainState {
         let wrist_bias = forward_pass(arm, &frames, &g_arr, &[0.0; N_JOINTS]).wrist_acc;
         let h = jacobian_inv * (grip.curvature - wrist_bias);
         let qdd_v: [f64; N_JOINTS] = (h * (theta_dot * theta_dot)).into();
-        let mass_matrix = mass_matrix(arm, &frames);
         let c0 = Vec3::from(inverse_dynamics(arm, &frames, &qd, &qdd_v, &Vec3::zeros(), true));
-        let m_g = mass_matrix * g;
+        // M G in one Newton-Euler pass (at rest, no gravity, qdd = G), not M then M G.
+        let m_g = Vec3::from(inverse_dynamics(
+            arm,
+            &frames,
+            &[0.0; N_JOINTS],
+            &g_arr,
+            &Vec3::zeros(),
+            false,
+        ));
         let m_eff = wheel.inertia_with_hand_kg_m2() + g.dot(&m_g);
         let bias_nm = g.dot(&c0) + wheel.hand_mass_kg * arm.gravity_m_s2 * grip.tangent.z;
         Ok(Self {
@@ -133,7 +139,6 @@ impl ChainState {
             h,
             jacobian,
             jacobian_inv,
-            mass_matrix,
             c0,
             m_g,
             m_eff,

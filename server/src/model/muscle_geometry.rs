@@ -151,24 +151,15 @@ pub struct MuscleGeometry {
 impl MuscleGeometry {
     /// Geometry at `frames`; `elbow_wrap` switches the optional wrap on.
     pub fn new(set: &MuscleSet, frames: &ArmFrames, elbow_wrap: bool) -> Self {
-        let mut paths = [MusclePath {
-            length_m: 0.0,
-            dl_dq: [0.0; N_JOINTS],
-            points: [Vec3::zeros(); 4],
-            n_points: 2,
-        }; N_MUSCLES];
-        let mut moment_arms = [[0.0; N_MUSCLES]; N_JOINTS];
-        for (i, m) in set.muscles.iter().enumerate() {
-            let path = if elbow_wrap && m.wraps_elbow {
+        let paths: [MusclePath; N_MUSCLES] = std::array::from_fn(|i| {
+            let m = &set.muscles[i];
+            if elbow_wrap && m.wraps_elbow {
                 wrapped_path(m, frames, set.elbow_wrap_radius_m)
             } else {
                 straight_path(m, frames)
-            };
-            for (row, dl) in moment_arms.iter_mut().zip(&path.dl_dq) {
-                row[i] = -dl;
             }
-            paths[i] = path;
-        }
+        });
+        let moment_arms = std::array::from_fn(|j| std::array::from_fn(|i| -paths[i].dl_dq[j]));
         Self { paths, moment_arms }
     }
 
@@ -189,7 +180,12 @@ impl MuscleGeometry {
 
 /// Velocity per unit joint rate of a point fixed on `body`, for joint `j`.
 fn point_rate(frames: &ArmFrames, body: Body, p: &Vec3, j: usize) -> Vec3 {
-    if body.moving_joints().contains(&j) {
+    let moves = match body {
+        Body::Torso => false,
+        Body::Humerus => j < 2,
+        Body::Forearm => true,
+    };
+    if moves {
         frames.axes[j].cross(&(p - frames.joint_centre(j)))
     } else {
         Vec3::zeros()
