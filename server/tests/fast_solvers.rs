@@ -20,16 +20,8 @@ use handwheel::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
 use handwheel::model::Model;
 use handwheel::sim::{run_with_solver, ParamsPatch, RunParams};
 
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod common;
+use common::Lcg;
 
 /// Largest force difference over Fmax, whether both used reserves (above 1e-4 N m) the
 /// same, the largest reserve difference (N m), and whether reserves worked at all.

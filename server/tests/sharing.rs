@@ -14,17 +14,8 @@ fn model() -> Model {
     Model::paper().expect("the embedded model data parse")
 }
 
-/// A small deterministic generator (no dependency needed for a handful of draws).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod common;
+use common::Lcg;
 
 fn force_sharing(m: &Model) -> ForceSharing {
     ForceSharing::new(ForceSharingConfig::from_model(m))
