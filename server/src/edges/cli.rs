@@ -71,25 +71,7 @@ pub enum Command {
         #[command(subcommand)]
         action: Option<SweepAction>,
         #[command(flatten)]
-        options: RunOptions,
-        /// A swept parameter: NAME=V1,V2,... or NAME=START:STOP:COUNT (e.g. grip_deg=30:90:7).
-        #[arg(long)]
-        vary: Vec<String>,
-        /// A JSON array of parameter objects, one run each (instead of --vary).
-        #[arg(long)]
-        list: Option<PathBuf>,
-        /// Run only the K-th of N deterministic slices (runs with index = K-1 mod N).
-        #[arg(long, default_value = "1/1")]
-        shard: String,
-        /// Also write each run's summary.json and timeseries.csv under DIR/runs/INDEX/.
-        #[arg(long)]
-        runs: bool,
-        /// Worker threads (default: every core).
-        #[arg(long)]
-        jobs: Option<usize>,
-        /// Output folder: DIR/sweep.csv (DIR/sweep-K-of-N.csv for a shard).
-        #[arg(long, required = true)]
-        out: Option<PathBuf>,
+        args: crate::edges::sweep_cli::SweepArgs,
     },
     /// handwheel's force sharing on the frames of an export-opensim folder (motion.mot,
     /// joint_torques.sto), timed; writes DIR/handwheel_forces.sto and prints JSON.
@@ -469,29 +451,9 @@ pub fn main_with(cli: Cli) -> ExitCode {
                 }
             }
         }
-        Command::Sweep {
-            action,
-            options,
-            vary,
-            list,
-            shard,
-            runs,
-            jobs,
-            out,
-        } => match action {
+        Command::Sweep { action, args } => match action {
             Some(SweepAction::Merge { files, out }) => crate::edges::sweep_cli::merge(&files, &out),
-            None => crate::edges::sweep_cli::sweep(
-                &model,
-                &crate::edges::sweep_cli::SweepArgs {
-                    options,
-                    vary,
-                    list,
-                    shard,
-                    runs,
-                    jobs,
-                    out: out.expect("clap requires --out"),
-                },
-            ),
+            None => crate::edges::sweep_cli::sweep(&model, &args),
         },
         Command::StaticOptimization {
             dir,

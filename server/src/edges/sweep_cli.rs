@@ -13,14 +13,29 @@ use crate::model::Model;
 use crate::sim::sweep::{merge as merge_csv, run_points, to_csv, Shard, SweepAxis, SweepSpec};
 use crate::HandwheelError;
 
+/// The options of `handwheel sweep` (without `merge`).
+#[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
+    #[command(flatten)]
     pub options: RunOptions,
+    /// A swept parameter: NAME=V1,V2,... or NAME=START:STOP:COUNT (e.g. grip_deg=30:90:7).
+    #[arg(long)]
     pub vary: Vec<String>,
+    /// A JSON array of parameter objects, one run each (instead of --vary).
+    #[arg(long)]
     pub list: Option<PathBuf>,
+    /// Run only the K-th of N deterministic slices (runs with index = K-1 mod N).
+    #[arg(long, default_value = "1/1")]
     pub shard: String,
+    /// Also write each run's summary.json and timeseries.csv under DIR/runs/INDEX/.
+    #[arg(long)]
     pub runs: bool,
+    /// Worker threads (default: every core).
+    #[arg(long)]
     pub jobs: Option<usize>,
-    pub out: PathBuf,
+    /// Output folder: DIR/sweep.csv (DIR/sweep-K-of-N.csv for a shard).
+    #[arg(long, required = true)]
+    pub out: Option<PathBuf>,
 }
 
 fn spec(args: &SweepArgs) -> Result<SweepSpec, HandwheelError> {
@@ -69,6 +84,10 @@ fn spec(args: &SweepArgs) -> Result<SweepSpec, HandwheelError> {
 }
 
 fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> {
+    let out_dir = args
+        .out
+        .as_ref()
+        .ok_or_else(|| HandwheelError::invalid("out", "--out DIR is required"))?;
     let spec = spec(args)?;
     let shard = Shard::parse(&args.shard)?;
     let points = spec.points(model, shard)?;
@@ -81,8 +100,8 @@ fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> 
         .num_threads(args.jobs.unwrap_or(0))
         .build()
         .map_err(|e| HandwheelError::Io(format!("thread pool: {e}")))?;
-    std::fs::create_dir_all(&args.out)
-        .map_err(|e| HandwheelError::Io(format!("{}: {e}", args.out.display())))?;
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| HandwheelError::Io(format!("{}: {e}", out_dir.display())))?;
     let bar = ProgressBar::new(points.len() as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs, {elapsed} elapsed, {eta} left")
@@ -93,7 +112,7 @@ fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> 
     if args.runs {
         for r in &rows {
             if let Some(out) = &r.output {
-                super::write_run(model, out, &args.out.join("runs").join(r.index.to_string()))?;
+                super::write_run(model, out, &out_dir.join("runs").join(r.index.to_string()))?;
             }
         }
     }
@@ -102,7 +121,7 @@ fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> 
     } else {
         format!("sweep-{}-of-{}.csv", shard.k, shard.n)
     };
-    let path = args.out.join(&name);
+    let path = out_dir.join(&name);
     write_atomic(&path, to_csv(&spec.columns(), &rows).as_bytes())?;
     let failed = rows.iter().filter(|r| r.failure.is_some()).count();
     Ok(format!(
