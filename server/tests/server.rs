@@ -367,6 +367,33 @@ async fn http_endpoints() {
     let (s, bytes) = http(&server, "GET", &format!("/api/recordings/{name}"), "").await;
     assert_eq!(s, 200);
     assert_eq!(bytes, std::fs::read(server.dir.join(&name)).unwrap());
+
+    // The recording as CSV is the run's own timeseries.csv, byte for byte.
+    let csv_name = name.replace(".rrd", ".csv");
+    let (s, bytes) = http(&server, "GET", &format!("/api/recordings/{csv_name}"), "").await;
+    assert_eq!(s, 200);
+    let direct = run(
+        &server.model,
+        &params(&server.model, json!({"duration_s": 1.0, "criterion": "torque"})),
+    )
+    .unwrap();
+    assert_eq!(
+        String::from_utf8(bytes).unwrap(),
+        handwheel::edges::csv::to_csv(&server.model, &direct.records)
+    );
+    let (s, _) = http(&server, "GET", "/api/recordings/nothing-here.csv", "").await;
+    assert_eq!(s, 404);
+
+    // The vendored plotting library is served; the viewer is not, as this server has no
+    // --viewer-dir, and says how to get one.
+    let (s, body) = http(&server, "GET", "/vendor/uPlot.iife.min.js", "").await;
+    assert_eq!(s, 200);
+    assert!(String::from_utf8_lossy(&body).contains("uPlot"));
+    let (s, body) = http(&server, "GET", "/viewer/handwheel_viewer.js", "").await;
+    assert_eq!(s, 404);
+    assert!(String::from_utf8_lossy(&body).contains("cargo xtask studio"));
+    let (s, _) = http(&server, "GET", "/viewer/secret.txt", "").await;
+    assert_eq!(s, 404);
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]

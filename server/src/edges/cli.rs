@@ -100,6 +100,10 @@ pub enum Command {
         /// Folder of the Rerun recordings.
         #[arg(long, default_value = "recordings")]
         recordings: PathBuf,
+        /// The WASM viewer's folder (wasm-bindgen output; `cargo xtask studio` builds it
+        /// and passes it). Without it the page has its plots but no 3D view.
+        #[arg(long, env = "HANDWHEEL_VIEWER_DIR")]
+        viewer_dir: Option<PathBuf>,
     },
     /// Print every run parameter with its default, range and unit (JSON).
     Params,
@@ -276,17 +280,7 @@ pub fn report_error(e: &HandwheelError) {
 /// Write DIR/run.rrd: the same recording the server writes.
 #[cfg(feature = "recording")]
 pub fn write_rrd(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
-    use crate::edges::protocol;
-    let meta = protocol::meta(model, &output.params, output.records.len());
-    let writer = crate::edges::recording::RecordingWriter::create(out, "run.rrd", &meta)?;
-    for r in &output.records {
-        writer.log_frame(&protocol::frame_from_signals(
-            model,
-            &output.params,
-            &protocol::signals_of(r),
-        ))?;
-    }
-    writer.finish_with_summary(&output.summary).map(|_| ())
+    crate::edges::recording::write_run(model, output, out, "run.rrd").map(|_| ())
 }
 
 #[cfg(not(feature = "recording"))]
@@ -395,7 +389,11 @@ pub fn main_with(cli: Cli) -> ExitCode {
             }
         }
         #[cfg(feature = "server")]
-        Command::Serve { addr, recordings } => {
+        Command::Serve {
+            addr,
+            recordings,
+            viewer_dir,
+        } => {
             let _ = tracing_subscriber::fmt()
                 .with_env_filter(
                     tracing_subscriber::EnvFilter::try_from_default_env()
@@ -409,7 +407,7 @@ pub fn main_with(cli: Cli) -> ExitCode {
                     return ExitCode::from(1);
                 }
             };
-            match runtime.block_on(crate::edges::server::serve(addr, recordings)) {
+            match runtime.block_on(crate::edges::server::serve(addr, recordings, viewer_dir)) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
                     report_error(&e);

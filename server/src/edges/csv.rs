@@ -61,11 +61,17 @@ pub fn row(r: &StepRecord) -> Vec<f64> {
 
 /// The whole file. Values use Rust's shortest round-trip formatting.
 pub fn to_csv(model: &Model, records: &[StepRecord]) -> String {
-    let mut s = header(model).join(",");
+    rows_to_csv(model, records.iter().map(row))
+}
+
+/// The file from rows already in [`header`] order (a recording's signals; columns past
+/// the header's are dropped).
+pub fn rows_to_csv<R: AsRef<[f64]>>(model: &Model, rows: impl IntoIterator<Item = R>) -> String {
+    let names = header(model);
+    let mut s = names.join(",");
     s.push('\n');
-    for r in records {
-        let values = row(r);
-        for (i, v) in values.iter().enumerate() {
+    for values in rows {
+        for (i, v) in values.as_ref().iter().take(names.len()).enumerate() {
             if i > 0 {
                 s.push(',');
             }

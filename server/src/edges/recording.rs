@@ -25,17 +25,23 @@ fn rr_err(e: impl std::fmt::Display) -> HandwheelError {
     HandwheelError::Io(format!("rerun: {e}"))
 }
 
-/// A perceptual colour map (viridis, five stops, linear in between) for activation 0..1.
+/// Viridis (matplotlib's perceptually uniform map) for activation 0..1: nine stops of the
+/// published table, linear in between; the viewer uses the same stops
+/// (`viewer/src/scene/colormap.rs`).
 pub fn viridis(x: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [
+    const STOPS: [[f64; 3]; 9] = [
         [68.0, 1.0, 84.0],
-        [59.0, 82.0, 139.0],
-        [33.0, 145.0, 140.0],
-        [94.0, 201.0, 98.0],
+        [71.0, 44.0, 122.0],
+        [59.0, 81.0, 139.0],
+        [44.0, 113.0, 142.0],
+        [33.0, 144.0, 141.0],
+        [39.0, 173.0, 129.0],
+        [92.0, 200.0, 99.0],
+        [170.0, 220.0, 50.0],
         [253.0, 231.0, 37.0],
     ];
-    let s = x.clamp(0.0, 1.0) * 4.0;
-    let i = (s.floor() as usize).min(3);
+    let s = x.clamp(0.0, 1.0) * 8.0;
+    let i = (s.floor() as usize).min(7);
     let f = s - i as f64;
     std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)
 }
@@ -249,14 +255,36 @@ impl RecordingWriter {
     }
 }
 
+/// Write a finished run as `dir/name` (what `handwheel run --rrd` and the viewer's tests
+/// use): its frames rebuilt from the records exactly as a replay rebuilds them, and its
+/// summary.
+pub fn write_run(
+    model: &crate::model::Model,
+    output: &crate::sim::RunOutput,
+    dir: &Path,
+    name: &str,
+) -> Result<PathBuf, HandwheelError> {
+    use super::protocol;
+    let meta = protocol::meta(model, &output.params, output.records.len());
+    let writer = RecordingWriter::create(dir, name, &meta)?;
+    for r in &output.records {
+        writer.log_frame(&protocol::frame_from_signals(
+            model,
+            &output.params,
+            &protocol::signals_of(r),
+        ))?;
+    }
+    writer.finish_with_summary(&output.summary)
+}
+
 /// Two unit vectors spanning the wheel's plane: 12 o'clock at zero angle, then 9 o'clock
 /// (a positive wheel angle turns 12 o'clock toward 9).
 fn rim_basis(axis: &[f64; 3]) -> ([f64; 3], [f64; 3]) {
-    // 12 o'clock: up in the wheel plane (perpendicular to the axis, in the x-z plane).
-    let up = [-axis[2], 0.0, -axis[0]];
-    let up = if up[2] < 0.0 { [-up[0], -up[1], -up[2]] } else { up };
-    let n = (up[0] * up[0] + up[2] * up[2]).sqrt();
-    let up = [up[0] / n, 0.0, up[2] / n];
+    // 12 o'clock: the world's up (Z) projected onto the wheel's plane.
+    let along = axis[2];
+    let up = [-along * axis[0], -along * axis[1], 1.0 - along * axis[2]];
+    let n = (up[0] * up[0] + up[1] * up[1] + up[2] * up[2]).sqrt();
+    let up = [up[0] / n, up[1] / n, up[2] / n];
     // 9 o'clock = axis x up (rotating 12 o'clock by +90 deg about the axis).
     let left = [
         axis[1] * up[2] - axis[2] * up[1],

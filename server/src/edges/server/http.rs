@@ -143,23 +143,45 @@ pub async fn list_recordings(State(state): State<Arc<AppState>>) -> Response {
     Json(json!({ "recordings": list })).into_response()
 }
 
+/// `GET /api/recordings/NAME.rrd` (the file) or `NAME.csv` (its signals as the run's
+/// timeseries.csv, rebuilt from the recording).
 pub async fn download_recording(State(state): State<Arc<AppState>>, Path(name): Path<String>) -> Response {
-    let path = match recording_path(&state, &name) {
+    let csv = name.strip_suffix(".csv").map(|stem| format!("{stem}.rrd"));
+    let rrd_name = csv.clone().unwrap_or_else(|| name.clone());
+    let path = match recording_path(&state, &rrd_name) {
         Ok(p) => p,
         Err((status, e)) => return error_response(status, &e),
     };
-    match tokio::fs::read(&path).await {
-        Ok(bytes) => (
+    let attachment = |mime: &str, body: Vec<u8>| {
+        (
             [
-                (header::CONTENT_TYPE, "application/octet-stream".to_string()),
+                (header::CONTENT_TYPE, mime.to_string()),
                 (
                     header::CONTENT_DISPOSITION,
                     format!("attachment; filename=\"{name}\""),
                 ),
             ],
-            bytes,
+            body,
         )
-            .into_response(),
+            .into_response()
+    };
+    if csv.is_some() {
+        let worker = state.clone();
+        let built = tokio::task::spawn_blocking(move || {
+            let model = &worker.model;
+            let names = crate::edges::protocol::signal_names(model);
+            crate::edges::recording::read_recording(&path, &names)
+                .map(|run| crate::edges::csv::rows_to_csv(model, &run.rows))
+        })
+        .await;
+        return match built {
+            Ok(Ok(text)) => attachment("text/csv; charset=utf-8", text.into_bytes()),
+            Ok(Err(e)) => error_response(500, &e),
+            Err(e) => error_response(500, &HandwheelError::Io(format!("csv task failed: {e}"))),
+        };
+    }
+    match tokio::fs::read(&path).await {
+        Ok(bytes) => attachment("application/octet-stream", bytes),
         Err(e) => error_response(500, &HandwheelError::Io(e.to_string())),
     }
 }

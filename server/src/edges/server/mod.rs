@@ -3,6 +3,7 @@
 //! HTTP, every run streamed over `/ws` and recorded as a Rerun `.rrd`, stored recordings
 //! listed, downloaded and replayed. Limits: [`limits`].
 
+pub mod assets;
 pub mod http;
 pub mod limits;
 pub mod report;
@@ -29,6 +30,8 @@ pub struct AppState {
     pub recordings_dir: PathBuf,
     pub run_slots: Arc<Semaphore>,
     pub ws_slots: Arc<Semaphore>,
+    /// The WASM viewer built by `cargo xtask web` (served as /viewer/FILE), if any.
+    pub viewer_dir: Option<PathBuf>,
     shutdown: AtomicBool,
 }
 
@@ -39,8 +42,15 @@ impl AppState {
             recordings_dir,
             run_slots: Arc::new(Semaphore::new(limits::MAX_CONCURRENT_RUNS)),
             ws_slots: Arc::new(Semaphore::new(limits::MAX_WS_CLIENTS)),
+            viewer_dir: None,
             shutdown: AtomicBool::new(false),
         }
+    }
+
+    /// Serve the WASM viewer from `dir` (the wasm-bindgen output).
+    pub fn with_viewer_dir(mut self, dir: Option<PathBuf>) -> Self {
+        self.viewer_dir = dir;
+        self
     }
 
     pub fn shutting_down(&self) -> bool {
@@ -65,16 +75,51 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/api/sweeps", post(sweep::post_sweep))
         .route("/report/{name}", get(report::get_report_file))
         .route("/api/recordings/{name}", get(http::download_recording))
+        .route("/viewer/{name}", get(assets::viewer))
+        .route("/vendor/{name}", get(assets::vendor))
         .route("/ws", get(ws::upgrade))
         .layer(DefaultBodyLimit::max(limits::MAX_MESSAGE_BYTES))
         .with_state(state)
 }
 
+/// The listener with TCP_NODELAY on every connection: a frame is a small WebSocket
+/// message, and Nagle's algorithm against the browser's delayed ACK held each one back
+/// about 40 ms (1000 frames took 40 s to reach the page).
+pub fn without_nagle(listener: tokio::net::TcpListener) -> NoDelayListener {
+    use axum::serve::ListenerExt;
+    listener.tap_io(set_nodelay as fn(&mut tokio::net::TcpStream))
+}
+
+/// What [`without_nagle`] returns.
+pub type NoDelayListener = axum::serve::TapIo<tokio::net::TcpListener, fn(&mut tokio::net::TcpStream)>;
+
+fn set_nodelay(tcp: &mut tokio::net::TcpStream) {
+    if let Err(e) = tcp.set_nodelay(true) {
+        tracing::warn!("TCP_NODELAY: {e}");
+    }
+}
+
 /// Bind and serve until SIGINT or SIGTERM; then let runs finish their recordings.
-pub async fn serve(addr: SocketAddr, recordings_dir: PathBuf) -> Result<(), HandwheelError> {
+pub async fn serve(
+    addr: SocketAddr,
+    recordings_dir: PathBuf,
+    viewer_dir: Option<PathBuf>,
+) -> Result<(), HandwheelError> {
     std::fs::create_dir_all(&recordings_dir)?;
+    if let Some(dir) = &viewer_dir {
+        let js = dir.join(assets::VIEWER_FILES[0].0);
+        if !js.is_file() {
+            return Err(HandwheelError::invalid(
+                "viewer-dir",
+                format!(
+                    "{} is not there: build the viewer with `cargo xtask web`",
+                    js.display()
+                ),
+            ));
+        }
+    }
     let model = Model::paper()?;
-    let state = Arc::new(AppState::new(model, recordings_dir.clone()));
+    let state = Arc::new(AppState::new(model, recordings_dir.clone()).with_viewer_dir(viewer_dir));
     let listener = tokio::net::TcpListener::bind(addr).await?;
     let local = listener.local_addr()?;
     tracing::info!(%local, recordings = %recordings_dir.display(), "handwheel studio listening");
@@ -83,7 +128,7 @@ pub async fn serve(addr: SocketAddr, recordings_dir: PathBuf) -> Result<(), Hand
         recordings_dir.display()
     );
     let for_signal = state.clone();
-    axum::serve(listener, router(state.clone()))
+    axum::serve(without_nagle(listener), router(state.clone()))
         .with_graceful_shutdown(async move {
             shutdown_signal().await;
             tracing::info!("shutting down: finishing in-flight recordings");

@@ -1,0 +1,234 @@
+//! The real studio page in Debian's headless chromium against the real server (this
+//! test binds it on loopback), driven by `tools/browser/studio.mjs` (playwright-core with
+//! `/usr/bin/chromium`), once with WebGL2 (SwiftShader through ANGLE) and once with WebGPU
+//! (SwiftShader's Vulkan).
+//!
+//! It needs what `cargo xtask test` installs and builds: chromium, the npm packages and
+//! the WASM viewer (`HANDWHEEL_VIEWER_DIR`, `HANDWHEEL_BROWSER_TOOLS`); without them it
+//! fails and says so.
+//!
+//! Checked from the screenshots' pixels (decoded here), not only the DOM: the 3D view is
+//! drawn (not blank: many colours, most pixels off the background), moving the grip
+//! control and running draws a different picture and changes the plots, a recording
+//! replays every frame. The frame rate during playback and the latencies are printed, not
+//! asserted. Screenshots stay in `target/tmp/browser-artifacts/MODE/`.
+
+#![cfg(feature = "server")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use handwheel::edges::server::{router, without_nagle, AppState};
+use handwheel::model::Model;
+use serde_json::Value;
+
+fn required_env(name: &str) -> PathBuf {
+    match std::env::var_os(name) {
+        Some(v) if !v.is_empty() => PathBuf::from(v),
+        _ => panic!("{name} is not set: run the tests with `cargo xtask test`, which installs chromium and the npm packages and builds the WASM viewer"),
+    }
+}
+
+fn decode(path: &Path) -> (u32, u32, Vec<u8>) {
+    let mut decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    decoder.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    let channels = info.color_type.samples();
+    let rgba = if channels == 4 {
+        buf
+    } else {
+        buf.chunks_exact(channels)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect()
+    };
+    (info.width, info.height, rgba)
+}
+
+/// (distinct colours, fraction of pixels more than 12 counts off the most common colour).
+fn pixel_stats(rgba: &[u8]) -> (usize, f64) {
+    let mut counts = std::collections::HashMap::new();
+    for p in rgba.chunks_exact(4) {
+        *counts.entry([p[0], p[1], p[2]]).or_insert(0usize) += 1;
+    }
+    let background = *counts.iter().max_by_key(|(_, n)| **n).unwrap().0;
+    let n = rgba.len() / 4;
+    let off = rgba
+        .chunks_exact(4)
+        .filter(|p| (0..3).any(|c| p[c].abs_diff(background[c]) > 12))
+        .count();
+    (counts.len(), off as f64 / n as f64)
+}
+
+fn differing_fraction(a: &[u8], b: &[u8]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    let n = a.len() / 4;
+    a.chunks_exact(4)
+        .zip(b.chunks_exact(4))
+        .filter(|(p, q)| (0..3).any(|c| p[c].abs_diff(q[c]) > 8))
+        .count() as f64
+        / n as f64
+}
+
+fn signature_sum(v: &Value, title_part: &str) -> f64 {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .find(|p| p["title"].as_str().unwrap().contains(title_part))
+        .unwrap_or_else(|| panic!("no plot titled {title_part}"))["sumAbs"]
+        .as_f64()
+        .unwrap()
+}
+
+/// One browser at a time: the two share this machine's cores with the server's runs.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn drive(mode: &str) {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let viewer_dir = required_env("HANDWHEEL_VIEWER_DIR");
+    let tools = required_env("HANDWHEEL_BROWSER_TOOLS");
+    assert!(
+        Path::new("/usr/bin/chromium").exists(),
+        "no /usr/bin/chromium: run `cargo xtask test`"
+    );
+    assert!(
+        viewer_dir.join("handwheel_viewer_bg.wasm").is_file(),
+        "{}: no WASM viewer; `cargo xtask web` builds it",
+        viewer_dir.display()
+    );
+    let artifacts = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("browser-artifacts")
+        .join(mode);
+    let _ = std::fs::remove_dir_all(&artifacts);
+    std::fs::create_dir_all(&artifacts).unwrap();
+    let recordings = std::env::temp_dir().join(format!("handwheel-browser-{}-{mode}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&recordings);
+
+    let runtime = tokio::runtime::Runtime::new().unwrap();
+    let addr = runtime.block_on(async {
+        std::fs::create_dir_all(&recordings).unwrap();
+        let state = Arc::new(
+            AppState::new(Model::paper().unwrap(), recordings.clone()).with_viewer_dir(Some(viewer_dir)),
+        );
+        let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
+        let addr = listener.local_addr().unwrap();
+        tokio::spawn(async move { axum::serve(without_nagle(listener), router(state)).await.unwrap() });
+        addr
+    });
+
+    let mut child = Command::new("node")
+        .arg(tools.join("studio.mjs"))
+        .arg(format!("http://{addr}/"))
+        .arg(&artifacts)
+        .arg(mode)
+        .current_dir(&tools)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .expect("node runs (apt-get install nodejs)");
+    // Bounded: the script's own waits add up to well under this.
+    let started = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if started.elapsed() > Duration::from_secs(300) {
+            let _ = child.kill();
+            panic!("the browser script ran over 300 s");
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    let mut stdout = String::new();
+    std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut stdout).unwrap();
+    assert!(status.success(), "studio.mjs: {status}\n{stdout}");
+    let result: Value = serde_json::from_str(stdout.lines().last().expect("a JSON line")).unwrap();
+    std::fs::write(
+        artifacts.join("result.json"),
+        serde_json::to_string_pretty(&result).unwrap(),
+    )
+    .unwrap();
+    eprintln!("{mode}: {}", serde_json::to_string_pretty(&result).unwrap());
+    assert!(result.get("failure").is_none(), "{mode}: {}", result["failure"]);
+
+    // The backend the page reports is the one this browser was started for.
+    let backend = result["backend"].as_str().unwrap();
+    let expected = if mode == "webgpu" { "WebGPU" } else { "WebGL2" };
+    assert!(backend.starts_with(expected), "{mode}: the page runs {backend}");
+    assert!(
+        result["viewerError"].is_null(),
+        "{mode}: {}",
+        result["viewerError"]
+    );
+
+    // The default run streamed all its frames, and the canvas shows a scene.
+    assert_eq!(result["firstRun"]["frames"], 1000);
+    let (w, h, first) = decode(&artifacts.join("canvas_first.png"));
+    let (colours, off) = pixel_stats(&first);
+    eprintln!(
+        "{mode}: canvas {w}x{h}: {colours} colours, {:.1} % off the background",
+        100.0 * off
+    );
+    assert!(
+        colours > 500 && off > 0.25,
+        "{mode}: the canvas looks blank ({colours} colours, {off})"
+    );
+
+    // Moving the grip and running: a new picture and new plots.
+    let (_, _, after) = decode(&artifacts.join("canvas_after_grip.png"));
+    let changed = differing_fraction(&first, &after);
+    eprintln!(
+        "{mode}: {:.1} % of the canvas changed after the grip moved",
+        100.0 * changed
+    );
+    assert!(changed > 0.01, "{mode}: the canvas did not change ({changed})");
+    let torque_before = signature_sum(&result["firstSignature"], "joint torques");
+    let torque_after = signature_sum(&result["afterSignature"], "joint torques");
+    assert!(
+        (torque_before - torque_after).abs() > 0.01 * torque_before,
+        "{mode}: the torque plot did not change: {torque_before} vs {torque_after}"
+    );
+    let (_, _, plots_before) = decode(&artifacts.join("plots_first.png"));
+    let (_, _, plots_after) = decode(&artifacts.join("plots_after_grip.png"));
+    assert!(
+        differing_fraction(&plots_before, &plots_after) > 0.002,
+        "{mode}: the plots' pixels did not change"
+    );
+
+    // The server's error is shown beside the control it names, with the allowed range.
+    let error = result["gripError"].as_str().unwrap();
+    assert!(
+        error.chars().any(|c| c.is_ascii_digit()),
+        "{mode}: error beside grip_deg: {error:?}"
+    );
+
+    // The replay brings back every frame of the first run, and the same plots.
+    assert_eq!(result["replay"]["frames"], 1000);
+    assert_eq!(result["replay"]["kind"], "replay");
+    let replay_torque = signature_sum(&result["replaySignature"], "joint torques");
+    assert!(
+        (replay_torque - torque_before).abs() <= 1e-9 * torque_before.abs().max(1.0),
+        "{mode}: the replay's torques differ from the run's: {replay_torque} vs {torque_before}"
+    );
+    let (_, _, replay) = decode(&artifacts.join("canvas_replay.png"));
+    let (colours, off) = pixel_stats(&replay);
+    assert!(
+        colours > 500 && off > 0.25,
+        "{mode}: the replay's canvas looks blank"
+    );
+    eprintln!("{mode}: screenshots in {}", artifacts.display());
+    let _ = std::fs::remove_dir_all(&recordings);
+}
+
+#[test]
+fn the_studio_page_in_chromium_with_webgl2() {
+    drive("webgl2");
+}
+
+#[test]
+fn the_studio_page_in_chromium_with_webgpu() {
+    drive("webgpu");
+}

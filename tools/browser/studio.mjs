@@ -1,0 +1,105 @@
+// Drives the real studio page in Debian's headless chromium (playwright-core, never a
+// browser download) and prints one JSON line of what it saw; screenshots go to OUT_DIR.
+// The assertions are in the Rust test that starts the server (server/tests/browser.rs).
+//
+//   node studio.mjs URL OUT_DIR webgl2|webgpu
+//
+// Steps: open the page (it starts the default run at real time); wait for the viewer and
+// the run; screenshot; play the timeline for 3 s (frame rate); with playback "as fast as
+// possible", move the grip control three times (latency from the change to the first new
+// frame on screen, and to the whole result on screen); screenshot; an out-of-range grip
+// (the error shown beside the control); replay the first recording; screenshot.
+
+import { chromium } from 'playwright-core';
+import { mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+
+const [url, outDir, mode] = process.argv.slice(2);
+if (!url || !outDir || !['webgl2', 'webgpu'].includes(mode)) {
+  console.error('usage: node studio.mjs URL OUT_DIR webgl2|webgpu');
+  process.exit(2);
+}
+mkdirSync(outDir, { recursive: true });
+
+// Flags known to work on this machine (issue 4); playwright adds --headless and a fresh
+// --user-data-dir.
+const common = ['--no-sandbox', '--disable-quic', '--no-first-run', '--disable-background-networking',
+  '--disable-component-update', '--disable-sync'];
+const gpu = mode === 'webgpu'
+  ? ['--enable-unsafe-webgpu', '--enable-features=Vulkan', '--use-vulkan=swiftshader', '--use-angle=swiftshader']
+  : ['--use-angle=swiftshader', '--enable-unsafe-swiftshader'];
+
+const result = { mode, consoleErrors: [], steps: [] };
+const step = s => { result.steps.push(s); console.error(`[${mode}] ${s}`); };
+const browser = await chromium.launch({ executablePath: '/usr/bin/chromium', headless: true, args: [...common, ...gpu] });
+try {
+  const page = await browser.newPage({ viewport: { width: 1500, height: 1300 } });
+  page.on('console', m => { if (m.type() === 'error') result.consoleErrors.push(m.text()); });
+  page.on('pageerror', e => result.consoleErrors.push(String(e)));
+  await page.goto(url, { waitUntil: 'load' });
+  step('page loaded');
+  await page.waitForFunction(() => window.studio && (window.studio.backend !== 'none' || window.studio.viewerError), null, { timeout: 60000 });
+  result.backend = await page.evaluate(() => window.studio.backend);
+  result.viewerError = await page.evaluate(() => window.studio.viewerError);
+  step(`viewer: ${result.backend} ${result.viewerError ?? ''}`);
+  await page.waitForFunction(() => window.studio.done !== null, null, { timeout: 90000 });
+  await page.waitForTimeout(300);
+  result.firstRun = await page.evaluate(() => ({ frames: window.studio.frames.length, rendered: window.studio.framesRendered,
+    recording: window.studio.done.recording }));
+  result.firstSignature = await page.evaluate(() => window.studio.plotSignature());
+  await page.locator('#view').screenshot({ path: join(outDir, 'canvas_first.png') });
+  await page.locator('#plots').screenshot({ path: join(outDir, 'plots_first.png') });
+  step(`first run: ${result.firstRun.frames} frames`);
+
+  // Playback on the timeline at real time for 3 s: frames drawn per second.
+  await page.click('#play');
+  await page.waitForTimeout(3000);
+  await page.click('#play');
+  result.playbackFps = await page.evaluate(() => window.studio.fps);
+  step(`playback: ${result.playbackFps} frames/s`);
+
+  // Latency: playback as fast as possible, then move the grip control.
+  await page.selectOption('#playback', 'max');
+  result.latencies = [];
+  for (const grip of [45, 60, 30]) {
+    const before = await page.evaluate(() => window.studio.marks.length);
+    await page.fill('#param-grip_deg', String(grip));
+    await page.locator('#param-grip_deg').dispatchEvent('change');
+    await page.waitForFunction(n => window.studio.marks.length > n, before, { timeout: 30000 });
+    const m = await page.evaluate(() => window.studio.marks[window.studio.marks.length - 1]);
+    result.latencies.push({ grip, firstFrameMs: m.first - m.start, wholeResultMs: m.doneOnScreen - m.start, doneMessageMs: m.doneMessage - m.start });
+  }
+  await page.waitForTimeout(300);
+  result.afterSignature = await page.evaluate(() => window.studio.plotSignature());
+  result.afterRun = await page.evaluate(() => ({ frames: window.studio.frames.length, grip: window.studio.meta.params.grip_deg ?? null }));
+  await page.locator('#view').screenshot({ path: join(outDir, 'canvas_after_grip.png') });
+  await page.locator('#plots').screenshot({ path: join(outDir, 'plots_after_grip.png') });
+  step(`latencies: ${JSON.stringify(result.latencies)}`);
+
+  // An out-of-range grip: the server's error appears beside the control.
+  await page.fill('#param-grip_deg', '500');
+  await page.locator('#param-grip_deg').dispatchEvent('change');
+  await page.waitForFunction(() => document.getElementById('error-grip_deg').textContent.length > 0, null, { timeout: 10000 });
+  result.gripError = await page.textContent('#error-grip_deg');
+  step(`error beside grip_deg: ${result.gripError}`);
+
+  // Replay the first run's recording.
+  await page.evaluate(() => { document.getElementById('live').checked = false; });
+  const name = result.firstRun.recording;
+  await page.waitForSelector(`[data-replay="${name}"]`, { timeout: 10000 });
+  const marks = await page.evaluate(() => window.studio.marks.length);
+  await page.click(`[data-replay="${name}"]`);
+  await page.waitForFunction(n => window.studio.marks.length > n, marks, { timeout: 30000 });
+  await page.waitForTimeout(300);
+  result.replay = await page.evaluate(() => ({ frames: window.studio.frames.length, kind: window.studio.marks[window.studio.marks.length - 1].kind }));
+  result.replaySignature = await page.evaluate(() => window.studio.plotSignature());
+  await page.locator('#view').screenshot({ path: join(outDir, 'canvas_replay.png') });
+  await page.screenshot({ path: join(outDir, 'page.png'), fullPage: true });
+  step(`replay: ${result.replay.frames} frames`);
+  result.framesRendered = await page.evaluate(() => window.studio.framesRendered);
+} catch (e) {
+  result.failure = String(e && e.stack || e);
+} finally {
+  await browser.close();
+}
+console.log(JSON.stringify(result));

@@ -1,0 +1,167 @@
+//! Device, queue and what the render target is: its format, the multisample count the
+//! adapter allows for it, and whether the shaders must encode sRGB themselves. Also the
+//! camera uniform every renderer binds (group 0, one 256-byte slot per view).
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::scene::camera::CameraSetup;
+
+/// The colour target and its multisampling.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TargetSpec {
+    pub format: wgpu::TextureFormat,
+    /// 4 where the adapter can render and resolve the format at 4x, else 1.
+    pub sample_count: u32,
+}
+
+impl TargetSpec {
+    /// For `format` on `adapter`: 4x MSAA where it can be rendered and resolved.
+    pub fn for_adapter(adapter: &wgpu::Adapter, format: wgpu::TextureFormat) -> Self {
+        let flags = adapter.get_texture_format_features(format).flags;
+        let msaa = flags.sample_count_supported(4)
+            && flags.contains(wgpu::TextureFormatFeatureFlags::MULTISAMPLE_RESOLVE);
+        Self {
+            format,
+            sample_count: if msaa { 4 } else { 1 },
+        }
+    }
+
+    /// The shaders write linear light to sRGB formats (the GPU encodes) and encode
+    /// themselves otherwise.
+    pub fn shader_encodes_srgb(&self) -> bool {
+        !self.format.is_srgb()
+    }
+}
+
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
+/// One slot per view in the camera buffer (the uniform offset alignment of every adapter).
+pub const CAMERA_SLOT_BYTES: u64 = 256;
+pub const N_CAMERA_SLOTS: u64 = 2;
+
+/// `Camera` of `shaders/common.wgsl`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, Pod, Zeroable)]
+pub struct CameraUniform {
+    pub view_proj: [[f32; 4]; 4],
+    pub eye: [f32; 4],
+    pub light_dir: [f32; 4],
+    pub params: [f32; 4],
+}
+
+impl CameraUniform {
+    pub fn new(camera: &CameraSetup, target: &TargetSpec) -> Self {
+        Self {
+            view_proj: camera.view_proj.to_cols_array_2d(),
+            eye: camera.eye.extend(1.0).to_array(),
+            light_dir: camera.light_dir.extend(0.0).to_array(),
+            params: [
+                if target.shader_encodes_srgb() { 1.0 } else { 0.0 },
+                0.0,
+                0.0,
+                0.0,
+            ],
+        }
+    }
+}
+
+/// What every renderer needs.
+pub struct RenderContext {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub target: TargetSpec,
+    pub camera_layout: wgpu::BindGroupLayout,
+    pub camera_buffer: wgpu::Buffer,
+    pub camera_group: wgpu::BindGroup,
+}
+
+impl RenderContext {
+    pub fn new(device: wgpu::Device, queue: wgpu::Queue, target: TargetSpec) -> Self {
+        let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("camera"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<CameraUniform>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let camera_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("cameras"),
+            size: CAMERA_SLOT_BYTES * N_CAMERA_SLOTS,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let camera_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("cameras"),
+            layout: &camera_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &camera_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<CameraUniform>() as u64),
+                }),
+            }],
+        });
+        Self {
+            device,
+            queue,
+            target,
+            camera_layout,
+            camera_buffer,
+            camera_group,
+        }
+    }
+
+    /// Write the camera of view slot `slot`.
+    pub fn write_camera(&self, slot: u32, camera: &CameraSetup) {
+        let uniform = CameraUniform::new(camera, &self.target);
+        self.queue.write_buffer(
+            &self.camera_buffer,
+            slot as u64 * CAMERA_SLOT_BYTES,
+            bytemuck::bytes_of(&uniform),
+        );
+    }
+
+    /// The dynamic offset of view slot `slot`.
+    pub fn camera_offset(slot: u32) -> u32 {
+        slot * CAMERA_SLOT_BYTES as u32
+    }
+
+    /// A pipeline layout with the camera at group 0.
+    pub fn pipeline_layout(&self, label: &str) -> wgpu::PipelineLayout {
+        self.device
+            .create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some(label),
+                bind_group_layouts: &[Some(&self.camera_layout)],
+                immediate_size: 0,
+            })
+    }
+
+    /// The depth and multisample state every pipeline shares.
+    pub fn depth_state(&self, test: bool) -> wgpu::DepthStencilState {
+        wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(test),
+            depth_compare: Some(if test {
+                wgpu::CompareFunction::Less
+            } else {
+                wgpu::CompareFunction::Always
+            }),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }
+    }
+
+    pub fn multisample(&self) -> wgpu::MultisampleState {
+        wgpu::MultisampleState {
+            count: self.target.sample_count,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! Instanced unit shapes, lit (`shaders/mesh.wgsl`). The instance buffer is allocated once
+//! with room for [`MAX_INSTANCES`]; each frame writes the instances of every view into
+//! it, view after view, shape after shape.
+
+use wgpu::util::DeviceExt;
+
+use super::context::RenderContext;
+use super::geometry::{UnitShapes, Vertex};
+use crate::scene::instances::{Instance, InstanceList, N_SHAPES};
+
+/// Room for the arm (~250 instances) and the road with a long driven path (~700).
+pub const MAX_INSTANCES: usize = 8192;
+/// The views a frame may hold (arm, road).
+pub const MAX_VIEWS: usize = 2;
+
+pub struct MeshRenderer {
+    pipeline: wgpu::RenderPipeline,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    instances: wgpu::Buffer,
+    shapes: [super::geometry::ShapeRange; N_SHAPES],
+    /// For each view and shape: the first instance and how many.
+    ranges: [[(u32, u32); N_SHAPES]; MAX_VIEWS],
+    /// The instances dropped for want of room in the last upload (0 in every scene here).
+    pub dropped: usize,
+}
+
+impl MeshRenderer {
+    pub fn new(ctx: &RenderContext) -> Self {
+        let device = &ctx.device;
+        let module = crate::shaders::module(device, "mesh", crate::shaders::MESH);
+        let layout = ctx.pipeline_layout("mesh");
+        let vertex_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+        let instance_attributes = wgpu::vertex_attr_array![
+            2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
+            6 => Float32x4, 7 => Float32x4, 8 => Float32x4, 9 => Float32x4
+        ];
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("mesh"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &vertex_attributes,
+                    }),
+                    Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Instance>() as u64,
+                        step_mode: wgpu::VertexStepMode::Instance,
+                        attributes: &instance_attributes,
+                    }),
+                ],
+            },
+            primitive: wgpu::PrimitiveState {
+                topology: wgpu::PrimitiveTopology::TriangleList,
+                front_face: wgpu::FrontFace::Ccw,
+                // Mirrored (negative-determinant) instances do not occur, but the shader
+                // lights both sides, so nothing is culled.
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(ctx.depth_state(true)),
+            multisample: ctx.multisample(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: ctx.target.format,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let shapes = UnitShapes::new();
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("unit shapes"),
+            contents: bytemuck::cast_slice(&shapes.vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let indices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("unit shape indices"),
+            contents: bytemuck::cast_slice(&shapes.indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        let instances = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("instances"),
+            size: (MAX_INSTANCES * std::mem::size_of::<Instance>()) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self {
+            pipeline,
+            vertices,
+            indices,
+            instances,
+            shapes: shapes.ranges,
+            ranges: [[(0, 0); N_SHAPES]; MAX_VIEWS],
+            dropped: 0,
+        }
+    }
+
+    /// Write the instances of each view (`views[k]` is view slot k).
+    pub fn upload(&mut self, ctx: &RenderContext, views: &[InstanceList; MAX_VIEWS]) {
+        let stride = std::mem::size_of::<Instance>() as u64;
+        let mut next = 0usize;
+        self.dropped = 0;
+        for (view, list) in views.iter().enumerate() {
+            for (shape, instances) in list.by_shape.iter().enumerate() {
+                let room = MAX_INSTANCES - next;
+                let n = instances.len().min(room);
+                self.dropped += instances.len() - n;
+                if n > 0 {
+                    ctx.queue.write_buffer(
+                        &self.instances,
+                        next as u64 * stride,
+                        bytemuck::cast_slice(&instances[..n]),
+                    );
+                }
+                self.ranges[view][shape] = (next as u32, n as u32);
+                next += n;
+            }
+        }
+    }
+
+    /// Draw view slot `view` (its camera bound by the caller).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: usize) {
+        pass.set_pipeline(&self.pipeline);
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.set_vertex_buffer(1, self.instances.slice(..));
+        pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
+        for (shape, &(first, count)) in self.ranges[view].iter().enumerate() {
+            if count == 0 {
+                continue;
+            }
+            let r = self.shapes[shape];
+            pass.draw_indexed(
+                r.first_index..r.first_index + r.index_count,
+                0,
+                first..first + count,
+            );
+        }
+    }
+}

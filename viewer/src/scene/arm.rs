@@ -1,0 +1,125 @@
+//! The arm close up, in the torso frame (m): torso and head, humerus and forearm as shaded
+//! solids with the joints marked, the hand on the rim, the 14 muscles as tubes from origin
+//! (through any wrap points) to insertion coloured by activation, and the steering wheel
+//! (rim, spokes, hub, column) turned by the wheel angle with the grip marked.
+
+use glam::Vec3;
+
+use super::colormap::{activation_colour, rgb};
+use super::input::{SceneFrame, SceneMeta};
+use super::instances::InstanceList;
+
+fn v3(p: &[f64; 3]) -> Vec3 {
+    Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
+}
+
+/// Two unit vectors spanning the wheel's plane: 12 o'clock at zero wheel angle, then 9
+/// o'clock (a positive wheel angle turns 12 o'clock toward 9). The recordings use the same
+/// basis (`server/src/edges/recording.rs`).
+pub fn rim_basis(axis: Vec3) -> (Vec3, Vec3) {
+    // 12 o'clock: the world's up projected onto the wheel's plane.
+    let up = (Vec3::Z - Vec3::Z.dot(axis) * axis).normalize();
+    (up, axis.cross(up))
+}
+
+/// Radii (m) of what is drawn: thick enough to see at the default camera distance.
+const HUMERUS_R: f32 = 0.030;
+const FOREARM_R: f32 = 0.024;
+const JOINT_R: f32 = 0.038;
+const MUSCLE_R: f32 = 0.006;
+const RIM_R: f32 = 0.014;
+const RIM_SEGMENTS: usize = 48;
+/// Half the angle (rad) of the rim arc coloured as the grip.
+const GRIP_HALF_ARC: f32 = 0.26;
+
+/// Append the arm scene of `frame` to `out`.
+pub fn build(meta: &SceneMeta, frame: &SceneFrame, out: &mut InstanceList) {
+    let (shoulder, elbow, wrist) = (v3(&frame.shoulder), v3(&frame.elbow), v3(&frame.wrist));
+    let shirt = rgb(92, 112, 146);
+    let skin = rgb(226, 180, 150);
+    let bone = rgb(232, 220, 196);
+    let joint = rgb(60, 68, 82);
+
+    // Torso: the right shoulder is the origin, the body's midline 190 mm to its left.
+    out.cuboid(
+        Vec3::new(-0.05, 0.20, -0.27),
+        Vec3::new(0.10, 0.20, 0.28),
+        0.0,
+        shirt,
+    );
+    out.cylinder(
+        Vec3::new(-0.03, 0.20, 0.0),
+        Vec3::new(-0.03, 0.20, 0.14),
+        0.05,
+        skin,
+    );
+    out.sphere(Vec3::new(-0.03, 0.20, 0.23), 0.1, skin);
+
+    // Segments and joints.
+    out.cylinder(shoulder, elbow, HUMERUS_R, bone);
+    out.cylinder(elbow, wrist, FOREARM_R, bone);
+    for (p, r) in [(shoulder, JOINT_R), (elbow, JOINT_R), (wrist, 0.8 * JOINT_R)] {
+        out.sphere(p, r, joint);
+    }
+    // The hand: past the wrist along the forearm, over the rim.
+    let along = (wrist - elbow).normalize_or_zero();
+    out.cylinder(wrist, wrist + along * 0.06, 0.026, skin);
+
+    // Muscles, coloured by f/Fmax.
+    for (path, a) in frame.muscle_paths.iter().zip(&frame.activations) {
+        out.tube(path.iter().map(v3), MUSCLE_R, activation_colour(*a));
+    }
+
+    // The wheel.
+    let c = v3(&meta.wheel_centre_m);
+    let axis = v3(&meta.wheel_axis).normalize();
+    let r = meta.wheel_radius_m as f32;
+    let (u, v) = rim_basis(axis);
+    let th = frame.wheel_angle_rad as f32;
+    let on_rim = |a: f32| c + r * (a.cos() * u + a.sin() * v);
+    let dark = rgb(44, 44, 50);
+    out.tube(
+        (0..=RIM_SEGMENTS).map(|k| on_rim(k as f32 / RIM_SEGMENTS as f32 * std::f32::consts::TAU)),
+        RIM_R,
+        dark,
+    );
+    // 12 o'clock stripe, turning with the wheel.
+    out.tube(
+        (0..=4).map(|k| on_rim(th - 0.06 + 0.03 * k as f32)),
+        RIM_R * 1.15,
+        rgb(210, 40, 40),
+    );
+    // Spokes at 9, 3 and 6 o'clock, the hub and the column.
+    let spoke = rgb(90, 90, 98);
+    for a in [0.5f32, 1.5, 1.0] {
+        out.cylinder(c, on_rim(th + a * std::f32::consts::PI), 0.010, spoke);
+    }
+    out.cylinder(c - axis * 0.02, c + axis * 0.03, 0.038, dark);
+    out.cylinder(c - axis * 0.02, c - axis * 0.30, 0.022, spoke);
+    // The grip: the rim's arc under the hand, in orange.
+    let grip_angle = {
+        let d = wrist - c;
+        d.dot(v).atan2(d.dot(u))
+    };
+    out.tube(
+        (0..=6).map(|k| on_rim(grip_angle - GRIP_HALF_ARC + GRIP_HALF_ARC / 3.0 * k as f32)),
+        RIM_R * 1.25,
+        rgb(255, 140, 0),
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rim_basis_is_orthonormal_and_twelve_is_up() {
+        let tilt = 23f32.to_radians();
+        let axis = Vec3::new(-tilt.cos(), 0.0, tilt.sin());
+        let (u, v) = rim_basis(axis);
+        assert!((u.length() - 1.0).abs() < 1e-6 && (v.length() - 1.0).abs() < 1e-6);
+        assert!(u.dot(v).abs() < 1e-6 && u.dot(axis).abs() < 1e-6 && v.dot(axis).abs() < 1e-6);
+        assert!(u.z > 0.9, "12 o'clock points up: {u}");
+        assert!(v.y > 0.99, "9 o'clock points left (+Y): {v}");
+    }
+}

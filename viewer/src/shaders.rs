@@ -1,0 +1,25 @@
+//! The WGSL of every renderer, in `viewer/shaders/`, compiled into both builds. WGSL has
+//! no include: each shader is `common.wgsl` followed by its own file.
+
+/// The shared part (camera uniform, output encoding).
+pub const COMMON: &str = include_str!("../shaders/common.wgsl");
+
+/// (name, full source) of every shader, as the renderers create them.
+pub const ALL: [(&str, &str); 2] = [("mesh", MESH), ("legend", LEGEND)];
+
+pub const MESH: &str = concat!(
+    include_str!("../shaders/common.wgsl"),
+    include_str!("../shaders/mesh.wgsl")
+);
+pub const LEGEND: &str = concat!(
+    include_str!("../shaders/common.wgsl"),
+    include_str!("../shaders/legend.wgsl")
+);
+
+/// A shader module from one of [`ALL`].
+pub fn module(device: &wgpu::Device, name: &str, source: &str) -> wgpu::ShaderModule {
+    device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some(name),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    })
+}

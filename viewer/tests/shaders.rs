@@ -1,0 +1,83 @@
+//! Every WGSL file in `viewer/shaders/` is used by a renderer, and every shader as the
+//! renderers build it (common.wgsl + its own file) parses and validates with naga, and
+//! translates to GLSL ES 3.00, what the WebGL2 path runs.
+
+use handwheel_viewer::shaders::ALL;
+
+#[test]
+fn every_shader_file_belongs_to_a_renderer() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
+    let mut files: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+        .filter(|n| n.ends_with(".wgsl"))
+        .collect();
+    files.sort();
+    assert!(files.contains(&"common.wgsl".to_string()));
+    for f in &files {
+        let name = f.trim_end_matches(".wgsl");
+        assert!(
+            name == "common" || ALL.iter().any(|(n, _)| *n == name),
+            "shaders/{f} is not in shaders::ALL"
+        );
+        let renderer = concat!(env!("CARGO_MANIFEST_DIR"), "/src/renderer/").to_string() + name + ".rs";
+        assert!(
+            name == "common" || std::path::Path::new(&renderer).is_file(),
+            "shaders/{f} has no renderer src/renderer/{name}.rs beside it"
+        );
+    }
+    assert_eq!(files.len(), ALL.len() + 1);
+}
+
+#[test]
+fn every_shader_validates_with_naga_and_translates_for_webgl2() {
+    for (name, source) in ALL {
+        let module = naga::front::wgsl::parse_str(source)
+            .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+        let info = naga::valid::Validator::new(
+            naga::valid::ValidationFlags::all(),
+            naga::valid::Capabilities::empty(),
+        )
+        .validate(&module)
+        .unwrap_or_else(|e| panic!("{name}: {}", e.emit_to_string(source)));
+        let stages: Vec<_> = module
+            .entry_points
+            .iter()
+            .map(|e| (e.name.clone(), e.stage))
+            .collect();
+        assert!(
+            stages.contains(&("vs_main".into(), naga::ShaderStage::Vertex)),
+            "{name}: no vs_main"
+        );
+        assert!(
+            stages.contains(&("fs_main".into(), naga::ShaderStage::Fragment)),
+            "{name}: no fs_main"
+        );
+        for (entry, stage) in stages {
+            let mut glsl = String::new();
+            let options = naga::back::glsl::Options {
+                version: naga::back::glsl::Version::Embedded {
+                    version: 300,
+                    is_webgl: true,
+                },
+                ..Default::default()
+            };
+            let pipeline = naga::back::glsl::PipelineOptions {
+                shader_stage: stage,
+                entry_point: entry.clone(),
+                multiview: None,
+            };
+            let mut writer = naga::back::glsl::Writer::new(
+                &mut glsl,
+                &module,
+                &info,
+                &options,
+                &pipeline,
+                naga::proc::BoundsCheckPolicies::default(),
+            )
+            .unwrap_or_else(|e| panic!("{name}/{entry}: {e}"));
+            writer.write().unwrap_or_else(|e| panic!("{name}/{entry}: {e}"));
+            assert!(glsl.starts_with("#version 300 es"), "{name}/{entry}");
+        }
+    }
+}

@@ -1,0 +1,245 @@
+//! `cargo xtask studio [-- SERVE OPTIONS]`: build the WASM viewer and start the studio.
+//! `cargo xtask test [-- CARGO TEST ARGS]`: install what the tests need if missing (Mesa's
+//! Vulkan driver, Debian's chromium, the wasm32 target, the wasm-bindgen CLI that matches
+//! the pinned crate, the browser test's npm packages), build the viewer, run every test.
+//! `cargo xtask web`: only build the WASM viewer (its folder is printed).
+//!
+//! No dependencies: this must build before anything is installed.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+type Result<T> = std::result::Result<T, String>;
+
+fn main() -> ExitCode {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (task, rest) = match args.split_first() {
+        Some((t, rest)) => (
+            t.as_str(),
+            rest.iter()
+                .skip_while(|a| *a == "--")
+                .cloned()
+                .collect::<Vec<_>>(),
+        ),
+        None => ("help", Vec::new()),
+    };
+    let result = match task {
+        "studio" => studio(&rest),
+        "test" => test(&rest),
+        "web" => web().map(|dir| println!("{}", dir.display())),
+        _ => {
+            eprintln!("usage: cargo xtask studio [-- SERVE OPTIONS] | cargo xtask test [-- CARGO TEST ARGS] | cargo xtask web");
+            return ExitCode::from(if task == "help" { 0 } else { 2 });
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("xtask {task}: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("xtask sits in the workspace")
+        .to_path_buf()
+}
+
+fn target_dir() -> PathBuf {
+    match std::env::var_os("CARGO_TARGET_DIR") {
+        Some(d) if !d.is_empty() => {
+            let d = PathBuf::from(d);
+            if d.is_absolute() {
+                d
+            } else {
+                root().join(d)
+            }
+        }
+        _ => root().join("target"),
+    }
+}
+
+fn cargo() -> String {
+    std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
+}
+
+fn run(cmd: &mut Command) -> Result<()> {
+    eprintln!("xtask: {cmd:?}");
+    let status = cmd.status().map_err(|e| format!("{cmd:?}: {e}"))?;
+    if status.success() {
+        Ok(())
+    } else {
+        Err(format!("{cmd:?} failed: {status}"))
+    }
+}
+
+fn output(cmd: &mut Command) -> Option<String> {
+    let out = cmd.output().ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
+}
+
+/// The version of `name` in Cargo.lock.
+fn locked_version(name: &str) -> Result<String> {
+    let lock = std::fs::read_to_string(root().join("Cargo.lock")).map_err(|e| format!("Cargo.lock: {e}"))?;
+    let mut lines = lock.lines();
+    while let Some(line) = lines.next() {
+        if line.trim() == format!("name = \"{name}\"") {
+            if let Some(v) = lines.next().and_then(|l| l.trim().strip_prefix("version = \"")) {
+                return Ok(v.trim_end_matches('"').to_string());
+            }
+        }
+    }
+    Err(format!("{name} is not in Cargo.lock"))
+}
+
+fn ensure_wasm_target() -> Result<()> {
+    let installed =
+        output(Command::new("rustup").args(["target", "list", "--installed"])).unwrap_or_default();
+    if installed.lines().any(|l| l.trim() == "wasm32-unknown-unknown") {
+        return Ok(());
+    }
+    run(Command::new("rustup").args(["target", "add", "wasm32-unknown-unknown"]))
+}
+
+/// The wasm-bindgen CLI must be exactly the crate's version (the two share a schema).
+fn ensure_wasm_bindgen() -> Result<PathBuf> {
+    let version = locked_version("wasm-bindgen")?;
+    let home = std::env::var_os("CARGO_HOME")
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cargo")))
+        .ok_or("neither CARGO_HOME nor HOME is set")?;
+    let bin = home.join("bin").join("wasm-bindgen");
+    let have = output(Command::new(&bin).arg("--version")).unwrap_or_default();
+    if have.split_whitespace().nth(1) == Some(version.as_str()) {
+        return Ok(bin);
+    }
+    // `--locked` fails for this crate from this registry; the version is pinned exactly.
+    run(Command::new(cargo()).args(["install", "wasm-bindgen-cli", "--version", &format!("={version}")]))?;
+    Ok(bin)
+}
+
+/// Build the viewer for the browser; returns the folder the server serves as /viewer/.
+fn web() -> Result<PathBuf> {
+    ensure_wasm_target()?;
+    let bindgen = ensure_wasm_bindgen()?;
+    let target = target_dir();
+    run(Command::new(cargo()).current_dir(root()).args([
+        "build",
+        "--release",
+        "--lib",
+        "-p",
+        "handwheel-viewer",
+        "--target",
+        "wasm32-unknown-unknown",
+    ]))?;
+    let wasm = target.join("wasm32-unknown-unknown/release/handwheel_viewer.wasm");
+    let out = target.join("viewer-web");
+    run(Command::new(bindgen)
+        .arg("--target")
+        .arg("web")
+        .arg("--no-typescript")
+        .arg("--out-dir")
+        .arg(&out)
+        .arg(&wasm))?;
+    Ok(out)
+}
+
+fn studio(serve_args: &[String]) -> Result<()> {
+    let dir = web()?;
+    run(Command::new(cargo())
+        .current_dir(root())
+        .args([
+            "run",
+            "--release",
+            "-p",
+            "handwheel",
+            "--",
+            "serve",
+            "--viewer-dir",
+        ])
+        .arg(&dir)
+        .args(serve_args))
+}
+
+fn is_root() -> bool {
+    output(Command::new("id").arg("-u")).as_deref() == Some("0")
+}
+
+/// Debian packages the tests need, installed when their files are missing.
+fn ensure_packages() -> Result<()> {
+    let lavapipe = [
+        "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json",
+        "/usr/share/vulkan/icd.d/lvp_icd.json",
+    ]
+    .iter()
+    .any(|p| Path::new(p).exists())
+        || std::fs::read_dir("/usr/share/vulkan/icd.d")
+            .map(|d| {
+                d.flatten()
+                    .any(|e| e.file_name().to_string_lossy().starts_with("lvp_icd"))
+            })
+            .unwrap_or(false);
+    let mut missing = Vec::new();
+    if !lavapipe {
+        missing.extend(["mesa-vulkan-drivers", "libvulkan1"]);
+    }
+    if !Path::new("/usr/bin/chromium").exists() {
+        missing.push("chromium");
+    }
+    if missing.is_empty() {
+        return Ok(());
+    }
+    let sudo: &[&str] = if is_root() { &[] } else { &["sudo"] };
+    let apt = |args: &[&str]| {
+        let mut all: Vec<&str> = sudo.to_vec();
+        all.push("apt-get");
+        all.extend_from_slice(args);
+        let mut cmd = Command::new(all[0]);
+        cmd.args(&all[1..]).env("DEBIAN_FRONTEND", "noninteractive");
+        run(&mut cmd)
+    };
+    if apt(&["install", "-y", "--no-install-recommends"]
+        .iter()
+        .copied()
+        .chain(missing.iter().copied())
+        .collect::<Vec<_>>())
+    .is_err()
+    {
+        apt(&["update"])?;
+        apt(&["install", "-y", "--no-install-recommends"]
+            .iter()
+            .copied()
+            .chain(missing.iter().copied())
+            .collect::<Vec<_>>())?;
+    }
+    Ok(())
+}
+
+/// playwright-core for the browser test, from the lock file (never a browser download).
+fn ensure_npm() -> Result<PathBuf> {
+    let dir = root().join("tools/browser");
+    if !dir.join("node_modules/playwright-core/package.json").exists() {
+        run(Command::new("npm")
+            .current_dir(&dir)
+            .args(["ci", "--no-audit", "--no-fund"])
+            .env("PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD", "1"))?;
+    }
+    Ok(dir)
+}
+
+fn test(cargo_test_args: &[String]) -> Result<()> {
+    ensure_packages()?;
+    let browser_tools = ensure_npm()?;
+    let viewer = web()?;
+    run(Command::new(cargo())
+        .current_dir(root())
+        .args(["test", "--workspace"])
+        .args(cargo_test_args)
+        .env("HANDWHEEL_VIEWER_DIR", &viewer)
+        .env("HANDWHEEL_BROWSER_TOOLS", &browser_tools))
+}
