@@ -26,20 +26,10 @@ fn rr_err(e: impl std::fmt::Display) -> HandwheelError {
 }
 
 /// Viridis (matplotlib's perceptually uniform map) for activation 0..1: nine stops of the
-/// published table, linear in between; the viewer uses the same stops
-/// (`viewer/src/scene/colormap.rs`).
+/// published table (`assets/colour/viridis_stops.in`, shared with the viewer), linear in
+/// between.
 pub fn viridis(x: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 9] = [
-        [68.0, 1.0, 84.0],
-        [71.0, 44.0, 122.0],
-        [59.0, 81.0, 139.0],
-        [44.0, 113.0, 142.0],
-        [33.0, 144.0, 141.0],
-        [39.0, 173.0, 129.0],
-        [92.0, 200.0, 99.0],
-        [170.0, 220.0, 50.0],
-        [253.0, 231.0, 37.0],
-    ];
+    const STOPS: [[f64; 3]; 9] = include!("../../../assets/colour/viridis_stops.in");
     let s = x.clamp(0.0, 1.0) * 8.0;
     let i = (s.floor() as usize).min(7);
     let f = s - i as f64;

@@ -157,6 +157,50 @@ impl RenderContext {
         }
     }
 
+    /// A triangle-list pipeline of `module`'s `vs_main` and `fs_main` on the target, with
+    /// the camera at group 0, nothing culled (the mesh shader lights both sides), depth
+    /// tested or always passing.
+    pub fn pipeline(
+        &self,
+        label: &str,
+        module: &wgpu::ShaderModule,
+        buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
+        depth_test: bool,
+    ) -> wgpu::RenderPipeline {
+        let layout = self.pipeline_layout(label);
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleList,
+                    front_face: wgpu::FrontFace::Ccw,
+                    cull_mode: None,
+                    ..Default::default()
+                },
+                depth_stencil: Some(self.depth_state(depth_test)),
+                multisample: self.multisample(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: self.target.format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+
     pub fn multisample(&self) -> wgpu::MultisampleState {
         wgpu::MultisampleState {
             count: self.target.sample_count,

@@ -80,37 +80,13 @@ impl LegendRenderer {
     pub fn new(ctx: &RenderContext) -> Self {
         let device = &ctx.device;
         let module = crate::shaders::module(device, "legend", crate::shaders::LEGEND);
-        let layout = ctx.pipeline_layout("legend");
         let attributes = wgpu::vertex_attr_array![0 => Float32x2, 1 => Float32x3];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("legend"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<LegendVertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attributes,
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(ctx.depth_state(false)),
-            multisample: ctx.multisample(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: ctx.target.format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let buffers = [Some(wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LegendVertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &attributes,
+        })];
+        let pipeline = ctx.pipeline("legend", &module, &buffers, false);
         let data = vertices();
         let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("legend"),

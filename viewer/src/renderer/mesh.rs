@@ -29,55 +29,24 @@ impl MeshRenderer {
     pub fn new(ctx: &RenderContext) -> Self {
         let device = &ctx.device;
         let module = crate::shaders::module(device, "mesh", crate::shaders::MESH);
-        let layout = ctx.pipeline_layout("mesh");
         let vertex_attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         let instance_attributes = wgpu::vertex_attr_array![
             2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
             6 => Float32x4, 7 => Float32x4, 8 => Float32x4, 9 => Float32x4
         ];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("mesh"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Vertex>() as u64,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &vertex_attributes,
-                    }),
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: std::mem::size_of::<Instance>() as u64,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &instance_attributes,
-                    }),
-                ],
-            },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: wgpu::FrontFace::Ccw,
-                // Mirrored (negative-determinant) instances do not occur, but the shader
-                // lights both sides, so nothing is culled.
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(ctx.depth_state(true)),
-            multisample: ctx.multisample(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: ctx.target.format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
+        let buffers = [
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &vertex_attributes,
             }),
-            multiview_mask: None,
-            cache: None,
-        });
+            Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Instance>() as u64,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &instance_attributes,
+            }),
+        ];
+        let pipeline = ctx.pipeline("mesh", &module, &buffers, true);
         let shapes = UnitShapes::new();
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("unit shapes"),

@@ -1,26 +1,16 @@
 //! Viridis (van der Walt and Smith, matplotlib), the perceptually uniform map the studio
 //! uses for activation f/Fmax in 0..1: nine stops of the published table, linear in
-//! between, in sRGB. The same stops as the recordings' colours.
+//! between, in sRGB (`assets/colour/viridis_stops.in`, the recordings' table too).
 
-/// Nine samples of viridis at 0, 1/8, ..., 1 (sRGB, 0..255).
-const STOPS: [[f32; 3]; 9] = [
-    [68.0, 1.0, 84.0],
-    [71.0, 44.0, 122.0],
-    [59.0, 81.0, 139.0],
-    [44.0, 113.0, 142.0],
-    [33.0, 144.0, 141.0],
-    [39.0, 173.0, 129.0],
-    [92.0, 200.0, 99.0],
-    [170.0, 220.0, 50.0],
-    [253.0, 231.0, 37.0],
-];
+/// Nine samples of viridis at 0, 1/8, ..., 1 (sRGB, 0..255), shared with the recordings.
+const STOPS: [[f64; 3]; 9] = include!("../../../assets/colour/viridis_stops.in");
 
 /// The sRGB colour (0..1) of `x` in 0..1 (clamped).
 pub fn viridis_srgb(x: f64) -> [f32; 3] {
     let s = x.clamp(0.0, 1.0) as f32 * 8.0;
     let i = (s.floor() as usize).min(7);
     let f = s - i as f32;
-    std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f) / 255.0)
+    std::array::from_fn(|k| (STOPS[i][k] as f32 * (1.0 - f) + STOPS[i + 1][k] as f32 * f) / 255.0)
 }
 
 /// sRGB (0..1) to linear light, for the shaders, which light in linear space.
