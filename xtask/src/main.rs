@@ -119,7 +119,22 @@ fn ensure_wasm_bindgen() -> Result<PathBuf> {
         return Ok(bin);
     }
     // `--locked` fails for this crate from this registry; the version is pinned exactly.
-    run(Command::new(cargo()).args(["install", "wasm-bindgen-cli", "--version", &format!("={version}")]))?;
+    // `--force`: cargo's own record may say it is installed while the binary is gone or
+    // another version.
+    run(Command::new(cargo()).args([
+        "install",
+        "--force",
+        "wasm-bindgen-cli",
+        "--version",
+        &format!("={version}"),
+    ]))?;
+    let now = output(Command::new(&bin).arg("--version")).unwrap_or_default();
+    if now.split_whitespace().nth(1) != Some(version.as_str()) {
+        return Err(format!(
+            "{} --version says {now:?} after installing {version}",
+            bin.display()
+        ));
+    }
     Ok(bin)
 }
 
