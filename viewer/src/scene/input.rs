@@ -62,15 +62,14 @@ impl SceneMeta {
 }
 
 impl SceneFrame {
-    /// From a `frame` message, with or without its `type` tag.
+    /// From a `frame` message, with or without its `type` tag (its values are checked
+    /// when the viewer takes it, `Viewer::push_frame`).
     pub fn from_json(json: &str) -> Result<Self, ViewerError> {
-        let frame = match parse::<Message>("frame", json) {
-            Ok(Message::Frame(f)) => f,
-            Ok(Message::Meta(_)) => return Err(ViewerError::invalid("frame", "got a meta message")),
-            Err(_) => parse::<SceneFrame>("frame", json)?,
-        };
-        frame.check()?;
-        Ok(frame)
+        match parse::<Message>("frame", json) {
+            Ok(Message::Frame(f)) => Ok(f),
+            Ok(Message::Meta(_)) => Err(ViewerError::invalid("frame", "got a meta message")),
+            Err(_) => parse("frame", json),
+        }
     }
 
     /// Every number finite, one activation per muscle path.

@@ -171,11 +171,10 @@ mod tests {
         let m = Mat4::from_cols_array_2d(&inst.model);
         for k in 0..8 {
             let a = k as f32 * 0.785;
-            let (p, normal) = (Vec3::new(a.cos(), a.sin(), 0.5), Vec3::new(a.cos(), a.sin(), 0.0));
+            let normal = Vec3::new(a.cos(), a.sin(), 0.0);
             let world_n = (n * normal).normalize();
             let tangent = m.transform_vector3(Vec3::Z);
             assert!(world_n.dot(tangent.normalize()).abs() < 1e-5);
-            let _ = p;
         }
     }
 }
