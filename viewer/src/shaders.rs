@@ -1,9 +1,6 @@
 //! The WGSL of every renderer, in `viewer/shaders/`, compiled into both builds. WGSL has
 //! no include: each shader is `common.wgsl` followed by its own file.
 
-/// The shared part (camera uniform, output encoding).
-pub const COMMON: &str = include_str!("../shaders/common.wgsl");
-
 /// (name, full source) of every shader, as the renderers create them.
 pub const ALL: [(&str, &str); 2] = [("mesh", MESH), ("legend", LEGEND)];
 

@@ -169,18 +169,6 @@ impl Viewer {
         Ok(self.current)
     }
 
-    pub fn current_index(&self) -> usize {
-        self.current
-    }
-
-    /// How many instances the last frame drew (and dropped for want of room: 0).
-    pub fn instance_counts(&self) -> (usize, usize) {
-        (
-            self.instances.iter().map(InstanceList::len).sum(),
-            self.mesh.dropped,
-        )
-    }
-
     fn ensure_attachments(&mut self, width: u32, height: u32) {
         if self
             .attachments

@@ -218,19 +218,13 @@ fn ensure_packages() -> Result<()> {
         cmd.args(&all[1..]).env("DEBIAN_FRONTEND", "noninteractive");
         run(&mut cmd)
     };
-    if apt(&["install", "-y", "--no-install-recommends"]
-        .iter()
-        .copied()
+    let install: Vec<&str> = ["install", "-y", "--no-install-recommends"]
+        .into_iter()
         .chain(missing.iter().copied())
-        .collect::<Vec<_>>())
-    .is_err()
-    {
+        .collect();
+    if apt(&install).is_err() {
         apt(&["update"])?;
-        apt(&["install", "-y", "--no-install-recommends"]
-            .iter()
-            .copied()
-            .chain(missing.iter().copied())
-            .collect::<Vec<_>>())?;
+        apt(&install)?;
     }
     Ok(())
 }

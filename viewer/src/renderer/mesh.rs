@@ -21,8 +21,6 @@ pub struct MeshRenderer {
     shapes: [super::geometry::ShapeRange; N_SHAPES],
     /// For each view and shape: the first instance and how many.
     ranges: [[(u32, u32); N_SHAPES]; MAX_VIEWS],
-    /// The instances dropped for want of room in the last upload (0 in every scene here).
-    pub dropped: usize,
 }
 
 impl MeshRenderer {
@@ -71,20 +69,18 @@ impl MeshRenderer {
             instances,
             shapes: shapes.ranges,
             ranges: [[(0, 0); N_SHAPES]; MAX_VIEWS],
-            dropped: 0,
         }
     }
 
-    /// Write the instances of each view (`views[k]` is view slot k).
+    /// Write the instances of each view (`views[k]` is view slot k); past
+    /// [`MAX_INSTANCES`] the rest are not drawn.
     pub fn upload(&mut self, ctx: &RenderContext, views: &[InstanceList; MAX_VIEWS]) {
         let stride = std::mem::size_of::<Instance>() as u64;
         let mut next = 0usize;
-        self.dropped = 0;
         for (view, list) in views.iter().enumerate() {
             for (shape, instances) in list.by_shape.iter().enumerate() {
                 let room = MAX_INSTANCES - next;
                 let n = instances.len().min(room);
-                self.dropped += instances.len() - n;
                 if n > 0 {
                     ctx.queue.write_buffer(
                         &self.instances,
