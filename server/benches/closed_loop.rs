@@ -1,5 +1,6 @@
 //! The whole closed loop: 10 s of the default lane change, both criteria on the internal
-//! plant and the default (reaction) on the high-fidelity car; and one 1 ms step of the car.
+//! plant and the default (reaction) on the high-fidelity car; and one coupled step of car
+//! and wheel at the loop's integration step.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use handwheel::model::car::vehicle_plant::VehiclePlant;
@@ -27,9 +28,15 @@ fn benches(c: &mut Criterion) {
         });
     }
     group.finish();
+    // One coupled step of car and wheel (the loop's step), the wheel held by a spring.
+    let step = m.control.timing.integration_step_s;
     let mut car = VehiclePlant::new(&m.car, 10.0, m.arm.gravity_m_s2);
-    c.bench_function("car_step_1ms", |b| {
-        b.iter(|| car.advance(1e-3, std::hint::black_box(0.1), 0.1))
+    let mut spring = |_dt: f64, th: f64, thd: f64, steer: f64| Ok((steer - 50.0 * (th - 0.1) - thd) / 0.08);
+    c.bench_function("car_and_wheel_coupled_step", |b| {
+        b.iter(|| {
+            car.step_with_wheel(step, std::hint::black_box(0.1), 0.0, &mut spring)
+                .unwrap()
+        })
     });
 }
 

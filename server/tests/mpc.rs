@@ -1,6 +1,6 @@
 //! The MPC (Eq. 1 on the corrected Appendix-B bicycle): the zero-order-hold model, the
 //! prediction matrices and the closed-form optimum, each checked against an independent
-//! computation.
+//! computation; and the preview of the desired path it is given.
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
 
@@ -8,6 +8,7 @@ use handwheel::control::mpc::prediction_matrices;
 use handwheel::control::{Mpc, MpcConfig};
 use handwheel::model::bicycle::Vec4;
 use handwheel::model::Model;
+use handwheel::sim::{Manoeuvre, Scenario};
 use nalgebra::{DMatrix, DVector};
 
 fn config(m: &Model) -> MpcConfig {
@@ -145,4 +146,26 @@ fn bad_horizons_and_weights_are_refused() {
     let mut cfg = config(&m);
     cfg.apply_moves = 3;
     assert!(Mpc::new(&m.bicycle, cfg).is_err());
+}
+
+#[test]
+fn the_preview_by_rotation_is_y_des_at_every_point() {
+    let m = Model::paper().unwrap();
+    for scenario in Scenario::ALL {
+        let manoeuvre = Manoeuvre::from_file(scenario, &m.manoeuvres);
+        let mut preview = vec![0.0; 250];
+        let mut worst = 0.0f64;
+        // From before the manoeuvre's start, through it, to past its end.
+        for k in 0..400 {
+            let x0 = -20.0 + 0.37 * k as f64;
+            let step = 0.1;
+            manoeuvre.fill_preview(x0, step, &mut preview);
+            for (i, y) in preview.iter().enumerate() {
+                let exact = manoeuvre.y_des(x0 + step * i as f64);
+                worst = worst.max((y - exact).abs());
+            }
+        }
+        println!("{}: largest preview difference {worst:.1e} m", scenario.as_str());
+        assert!(worst < 1e-12, "{worst}");
+    }
 }

@@ -16,6 +16,18 @@ pub struct ReflexGains {
     pub kd_n_s_per_m: f64,
 }
 
+impl ReflexGains {
+    /// The reflex's fastest rate on the wheel (1/s), for muscles with moment arms
+    /// `wheel_moment_arms_m` about the wheel axis and the chain's effective inertia
+    /// `m_eff_kg_m2`: the damping rate `Kd sum m_i^2 / m_eff` plus the stiffness's natural
+    /// frequency `sqrt(Kp sum m_i^2 / m_eff)`, an upper bound on the linearised wheel's
+    /// |eigenvalue| (the clamp to [0, Fmax] only removes muscles).
+    pub fn fastest_rate_1_s(&self, wheel_moment_arms_m: &[f64; N_MUSCLES], m_eff_kg_m2: f64) -> f64 {
+        let sum_m2: f64 = wheel_moment_arms_m.iter().map(|m| m * m).sum();
+        self.kd_n_s_per_m * sum_m2 / m_eff_kg_m2 + (self.kp_n_per_m * sum_m2 / m_eff_kg_m2).sqrt()
+    }
+}
+
 /// Final muscle forces: reference + reflex, clamped to `[0, Fmax]`.
 #[allow(clippy::too_many_arguments)]
 pub fn apply_reflex(

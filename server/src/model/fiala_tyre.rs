@@ -45,6 +45,12 @@ pub struct TyreForces {
 impl FialaParams {
     /// Steady forces at slips `kappa` and `alpha` (rad) under the vertical load `fz_n`.
     pub fn forces(&self, fz_n: f64, kappa: f64, alpha: f64) -> TyreForces {
+        self.forces_at_tan(fz_n, kappa, alpha.tan())
+    }
+
+    /// [`Self::forces`] at `tan(alpha)`, the slip state the car integrates (|alpha| < 90
+    /// deg, so `sign(alpha) = sign(tan alpha)`).
+    pub fn forces_at_tan(&self, fz_n: f64, kappa: f64, tan_a: f64) -> TyreForces {
         if fz_n <= 0.0 {
             return TyreForces {
                 fx_n: 0.0,
@@ -52,7 +58,6 @@ impl FialaParams {
                 mz_nm: 0.0,
             };
         }
-        let tan_a = alpha.tan();
         let combined = (kappa * kappa + tan_a * tan_a).sqrt().min(1.0);
         let mu = self.mu_max - (self.mu_max - self.mu_min) * combined;
         let grip = mu * fz_n;
@@ -67,14 +72,18 @@ impl FialaParams {
         let (fy_n, mz_nm) = if tan_a.abs() < 3.0 * grip / c_a {
             let h = 1.0 - c_a * tan_a.abs() / (3.0 * grip);
             (
-                -grip * (1.0 - h * h * h) * alpha.signum(),
-                grip * self.contact_width_m * (1.0 - h) * h * h * h * alpha.signum(),
+                -grip * (1.0 - h * h * h) * tan_a.signum(),
+                grip * self.contact_width_m * (1.0 - h) * h * h * h * tan_a.signum(),
             )
         } else {
-            (-grip * alpha.signum(), 0.0)
+            (-grip * tan_a.signum(), 0.0)
         };
-        let total = fx_n.hypot(fy_n);
-        let scale = if total > grip { grip / total } else { 1.0 };
+        let total2 = fx_n * fx_n + fy_n * fy_n;
+        let scale = if total2 > grip * grip {
+            grip / total2.sqrt()
+        } else {
+            1.0
+        };
         TyreForces {
             fx_n: fx_n * scale,
             fy_n: fy_n * scale,

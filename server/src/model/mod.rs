@@ -6,6 +6,7 @@
 //! - [`muscle_geometry`]: lengths, lengthening velocities, moment arms (Table 1);
 //! - [`arm_dynamics`]: Newton-Euler inverse dynamics of the open arm;
 //! - [`closed_chain`]: arm + hand + wheel reduced to the one wheel-angle DoF;
+//! - [`chain_table`]: the reduced chain tabulated over the wheel angle (the fast path);
 //! - [`bicycle`]: the linear single-track model (Appendix B, corrected);
 //! - [`fiala_tyre`]: the Fiala tyre of the high-fidelity car;
 //! - [`plant`]: what the wheel steers (the interface, and the `internal` plant).
@@ -15,6 +16,7 @@ pub mod arm_dynamics;
 pub mod assets;
 pub mod bicycle;
 pub mod car;
+pub mod chain_table;
 pub mod closed_chain;
 pub mod fiala_tyre;
 pub mod kinematics;

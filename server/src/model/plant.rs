@@ -7,6 +7,12 @@
 //! `T_sw = K_sw theta + C_sw thetadot`. The high-fidelity car plugs in the same way.
 
 use super::bicycle::{BicycleParams, Mat4, Vec4};
+use crate::sim::integrator::rk4_step;
+use crate::HandwheelError;
+
+/// The wheel's acceleration at a stage of a step: `accel(dt_from_step_start, theta,
+/// theta_dot, steer_torque_nm)`, with the plant's torque on the wheel at that stage.
+pub type WheelAccel<'a> = dyn FnMut(f64, f64, f64, f64) -> Result<f64, HandwheelError> + 'a;
 
 /// Position and heading of the car on the road (m, m, rad), x along the road.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -22,6 +28,15 @@ pub trait Plant: Send {
     fn steer_torque_nm(&self, theta: f64, theta_dot: f64) -> f64;
     /// Advance by `dt` with the wheel moving from `theta_start` to `theta_end`.
     fn advance(&mut self, dt: f64, theta_start: f64, theta_end: f64);
+    /// One step `h` of the wheel and the plant together from the wheel's `(theta,
+    /// theta_dot)`, the wheel obeying `accel`; returns the wheel's new angle and rate.
+    fn step_with_wheel(
+        &mut self,
+        h: f64,
+        theta: f64,
+        theta_dot: f64,
+        accel: &mut WheelAccel<'_>,
+    ) -> Result<(f64, f64), HandwheelError>;
     /// The bicycle-model state the MPC measures: `[v, r, y, psi]`.
     fn mpc_state(&self) -> [f64; 4];
     fn pose(&self) -> CarPose;
@@ -77,6 +92,23 @@ impl Plant for InternalPlant {
         let u = 0.5 * (theta_start + theta_end);
         self.state = self.ad * self.state + self.bd * u;
         self.x_m += self.speed_m_s * dt;
+    }
+
+    /// RK4 on the wheel against Eq. 2's torque, then the car's exact step with the wheel
+    /// angle's mean held: the car does not act back on the wheel beyond Eq. 2.
+    fn step_with_wheel(
+        &mut self,
+        h: f64,
+        theta: f64,
+        theta_dot: f64,
+        accel: &mut WheelAccel<'_>,
+    ) -> Result<(f64, f64), HandwheelError> {
+        let (k, c) = (self.k_sw, self.c_sw);
+        let (theta1, theta_dot1) = rk4_step(theta, theta_dot, h, |dt, th, thd| {
+            accel(dt, th, thd, -(k * th + c * thd))
+        })?;
+        self.advance(h, theta, theta1);
+        Ok((theta1, theta_dot1))
     }
 
     fn mpc_state(&self) -> [f64; 4] {

@@ -10,8 +10,8 @@
 
 use std::time::Instant;
 
-use super::integrator::rk4_step;
 use super::manoeuvre::Manoeuvre;
+use super::muscle_command::MuscleCommand;
 use super::params::{PlantKind, RunParams};
 use super::record::{StepRecord, Summary};
 use crate::control::{
@@ -19,9 +19,11 @@ use crate::control::{
     TorqueSharingConfig,
 };
 use crate::model::car::vehicle_plant::VehiclePlant;
+use crate::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RAD};
 use crate::model::closed_chain::{ChainFailure, ChainKinematics, ChainState};
 use crate::model::muscle_geometry::MuscleGeometry;
 use crate::model::plant::{InternalPlant, Plant};
+use crate::model::MuscleSet;
 use crate::model::{Model, N_JOINTS, N_MUSCLES};
 use crate::HandwheelError;
 
@@ -41,27 +43,16 @@ pub struct Simulation {
     next_move: usize,
     torque_sharing: TorqueSharing,
     force_sharing: ForceSharing,
-    reflex: ReflexGains,
-    fmax_n: [f64; N_MUSCLES],
+    command: MuscleCommand,
     plant: Box<dyn Plant>,
+    /// The chain tabulated over the wheel angle (the integration's fast path); `None`:
+    /// every stage evaluates the full model.
+    table: Option<ChainTable>,
     theta: f64,
     theta_dot: f64,
     theta_des: f64,
     theta_des_rate: f64,
     tau_ref_nm: [f64; N_JOINTS],
-    forces_ref_n: [f64; N_MUSCLES],
-    reserve_nm: [f64; N_JOINTS],
-    /// Desired muscle lengths at the start of the interval and their rates (the pose of
-    /// the MPC's command, moving at the command's rate).
-    length_des_m: [f64; N_MUSCLES],
-    velocity_des_m_s: [f64; N_MUSCLES],
-}
-
-/// Muscle forces and joint torques acting at one state.
-struct Drive {
-    forces_n: [f64; N_MUSCLES],
-    tau_nm: [f64; N_JOINTS],
-    geometry: MuscleGeometry,
 }
 
 /// A run's records and summary; `failure` says why it stopped early, if it did (the
@@ -79,7 +70,11 @@ impl Simulation {
         params.validate()?;
         let c = &model.control;
         let control_dt = c.timing.control_interval_s;
-        let substeps = (control_dt / c.timing.integration_step_s).round().max(1.0) as usize;
+        let reflex = ReflexGains {
+            kp_n_per_m: params.kp_n_per_m(),
+            kd_n_s_per_m: params.kd_n_s_per_m(),
+        };
+        let substeps = substeps_per_interval(model, params, &reflex);
         let integration_dt = control_dt / substeps as f64;
         let car = model.bicycle.at_speed(params.speed_m_s);
         let mpc = Mpc::new(
@@ -134,21 +129,18 @@ impl Simulation {
             next_move,
             torque_sharing,
             force_sharing,
-            reflex: ReflexGains {
-                kp_n_per_m: params.kp_n_per_m(),
-                kd_n_s_per_m: params.kd_n_s_per_m(),
-            },
-            fmax_n,
+            command: MuscleCommand::new(reflex, fmax_n),
             plant,
+            table: Some(ChainTable::new(
+                params.grip_rad(),
+                params.elbow_wrap,
+                DEFAULT_SPACING_RAD,
+            )),
             theta: 0.0,
             theta_dot: 0.0,
             theta_des: 0.0,
             theta_des_rate: 0.0,
             tau_ref_nm: [0.0; N_JOINTS],
-            forces_ref_n: [0.0; N_MUSCLES],
-            reserve_nm: [0.0; N_JOINTS],
-            length_des_m: [0.0; N_MUSCLES],
-            velocity_des_m_s: [0.0; N_MUSCLES],
         })
     }
 
@@ -156,6 +148,13 @@ impl Simulation {
     pub fn with_solver(mut self, solver: SharingSolver) -> Self {
         self.torque_sharing = self.torque_sharing.with_solver(solver);
         self.force_sharing = self.force_sharing.with_solver(solver);
+        self
+    }
+
+    /// The same simulation evaluating the full chain model at every integration stage
+    /// instead of its table (builder; the reference the table is tested against).
+    pub fn with_exact_chain(mut self) -> Self {
+        self.table = None;
         self
     }
 
@@ -172,6 +171,12 @@ impl Simulation {
         self.step_index as f64 * self.control_dt
     }
 
+    /// The integration step the run takes (s): `integration_step_s`, or shorter where the
+    /// reflex needs it.
+    pub fn integration_step_s(&self) -> f64 {
+        self.integration_dt
+    }
+
     pub fn n_steps(&self) -> usize {
         self.n_steps
     }
@@ -180,57 +185,28 @@ impl Simulation {
         self.step_index >= self.n_steps
     }
 
-    fn chain_error(&self, t: f64, theta: f64, e: ChainFailure) -> HandwheelError {
-        HandwheelError::numerical(
-            t,
-            format!(
-                "{e} at wheel angle {:.1} deg (grip {:.0} deg)",
-                theta.to_degrees(),
-                self.params.grip_deg
-            ),
-        )
-    }
-
-    /// Muscle forces (reference + reflex) and the joint torques they and the reserves
-    /// give, at `chain`, `dt` after the start of the interval. The desired lengths move
-    /// linearly from their value at the start of the interval at the desired rate.
-    fn drive(&self, chain: &ChainState, dt: f64) -> Drive {
-        let geometry = MuscleGeometry::new(&self.model.muscles, &chain.frames, self.params.elbow_wrap);
-        let length_des: [f64; N_MUSCLES] =
-            std::array::from_fn(|i| self.length_des_m[i] + self.velocity_des_m_s[i] * dt);
-        let mut forces_n = [0.0; N_MUSCLES];
-        crate::control::reflex::apply_reflex(
-            &self.reflex,
-            &self.fmax_n,
-            &self.forces_ref_n,
-            &geometry.lengths(),
-            &length_des,
-            &geometry.lengthening_velocities(&chain.qd),
-            &self.velocity_des_m_s,
-            &mut forces_n,
-        );
-        let muscle_tau = geometry.joint_torques(&forces_n);
-        let tau_nm = std::array::from_fn(|j| muscle_tau[j] + self.reserve_nm[j]);
-        Drive {
-            forces_n,
-            tau_nm,
-            geometry,
-        }
-    }
-
     /// Desired muscle lengths and rates at the pose of the MPC's command.
     fn update_desired_lengths(&mut self, t: f64) -> Result<(), HandwheelError> {
+        if let Some(r) = self
+            .table
+            .as_mut()
+            .and_then(|tb| tb.at(&self.model, self.theta_des))
+        {
+            self.command.length_des_m = r.lengths_m;
+            self.command.velocity_des_m_s = r.lengthening_velocities(self.theta_des_rate);
+            return Ok(());
+        }
         let desired = ChainKinematics::new(&self.model, self.grip_rad, self.theta_des, self.theta_des_rate)
-            .map_err(|e| self.chain_error(t, self.theta_des, e))?;
+            .map_err(|e| chain_error(t, self.theta_des, self.params.grip_deg, e))?;
         let geometry = MuscleGeometry::new(&self.model.muscles, &desired.frames, self.params.elbow_wrap);
-        self.length_des_m = geometry.lengths();
-        self.velocity_des_m_s = geometry.lengthening_velocities(&desired.qd);
+        self.command.length_des_m = geometry.lengths();
+        self.command.velocity_des_m_s = geometry.lengthening_velocities(&desired.qd);
         Ok(())
     }
 
     fn chain(&self, t: f64, theta: f64, theta_dot: f64) -> Result<ChainState, HandwheelError> {
         ChainState::new(&self.model, self.grip_rad, theta, theta_dot)
-            .map_err(|e| self.chain_error(t, theta, e))
+            .map_err(|e| chain_error(t, theta, self.params.grip_deg, e))
     }
 
     /// The MPC's command for this interval (re-solving when the applied moves run out).
@@ -239,10 +215,8 @@ impl Simulation {
             let x0 = self.plant.mpc_state();
             let x_now = self.plant.pose().x_m;
             let step_m = self.params.speed_m_s * self.control_dt;
-            let manoeuvre = self.manoeuvre;
-            for (i, y) in self.mpc.preview_mut().iter_mut().enumerate() {
-                *y = manoeuvre.y_des(x_now + step_m * (i + 1) as f64);
-            }
+            self.manoeuvre
+                .fill_preview(x_now + step_m, step_m, self.mpc.preview_mut());
             let moves = self.mpc.solve(&x0);
             self.moves.copy_from_slice(moves);
             self.next_move = 0;
@@ -275,30 +249,33 @@ impl Simulation {
             .force_sharing
             .solve(&geometry, &plan.tau_nm)
             .map_err(|e| HandwheelError::numerical(t, format!("force sharing: {e}")))?;
-        self.forces_ref_n = share.forces_n;
-        self.reserve_nm = share.reserve_nm;
+        self.command.forces_ref_n = share.forces_n;
+        self.command.reserve_nm = share.reserve_nm;
 
-        let record = self.record(t, &chain)?;
+        let record = self.record(t, &chain, &geometry)?;
 
-        // Forward dynamics over the interval.
+        // Forward dynamics of wheel, arm and plant over the interval.
+        let h = self.integration_dt;
         for k in 0..self.substeps {
-            let dt0 = k as f64 * self.integration_dt;
-            let (theta0, theta_dot0) = (self.theta, self.theta_dot);
-            let (theta1, theta_dot1) = rk4_step(theta0, theta_dot0, self.integration_dt, |dt, th, thd| {
-                let tt = t + dt0 + dt;
-                let chain = self.chain(tt, th, thd)?;
-                let drive = self.drive(&chain, dt0 + dt);
-                Ok::<f64, HandwheelError>(
-                    chain.theta_ddot(&drive.tau_nm, self.plant.steer_torque_nm(th, thd)),
-                )
-            })?;
+            let dt0 = k as f64 * h;
+            let mut stage = Stage {
+                model: &self.model,
+                table: &mut self.table,
+                command: &self.command,
+                grip_rad: self.grip_rad,
+                params: &self.params,
+            };
+            let (theta1, theta_dot1) =
+                self.plant
+                    .step_with_wheel(h, self.theta, self.theta_dot, &mut |dt, th, thd, steer| {
+                        stage.accel(t + dt0 + dt, dt0 + dt, th, thd, steer)
+                    })?;
             if !(theta1.is_finite() && theta_dot1.is_finite()) {
                 return Err(HandwheelError::numerical(
                     t + dt0,
                     "the wheel's motion diverged (non-finite angle)",
                 ));
             }
-            self.plant.advance(self.integration_dt, theta0, theta1);
             self.theta = theta1;
             self.theta_dot = theta_dot1;
         }
@@ -309,8 +286,13 @@ impl Simulation {
         Ok(record)
     }
 
-    fn record(&self, t: f64, chain: &ChainState) -> Result<StepRecord, HandwheelError> {
-        let drive = self.drive(chain, 0.0);
+    fn record(
+        &self,
+        t: f64,
+        chain: &ChainState,
+        geometry: &MuscleGeometry,
+    ) -> Result<StepRecord, HandwheelError> {
+        let drive = self.command.drive(chain, geometry, 0.0);
         let steer_torque_nm = self.plant.steer_torque_nm(self.theta, self.theta_dot);
         let theta_ddot = chain.theta_ddot(&drive.tau_nm, steer_torque_nm);
         let force = chain.wrist_force(&drive.tau_nm, theta_ddot);
@@ -319,10 +301,10 @@ impl Simulation {
         let (mut anti, mut ago) = (0.0, 0.0);
         for j in 0..N_JOINTS {
             let net: f64 = (0..N_MUSCLES)
-                .map(|i| drive.geometry.moment_arms[j][i] * drive.forces_n[i])
+                .map(|i| geometry.moment_arms[j][i] * drive.forces_n[i])
                 .sum();
             for i in 0..N_MUSCLES {
-                let c = drive.geometry.moment_arms[j][i] * drive.forces_n[i];
+                let c = geometry.moment_arms[j][i] * drive.forces_n[i];
                 if c * net >= 0.0 {
                     ago += c.abs();
                 } else {
@@ -349,12 +331,76 @@ impl Simulation {
             wrist_force_torso_n: force.into(),
             wrist_position_m: chain.frames.wrist.into(),
             forces_n: drive.forces_n,
-            forces_ref_n: self.forces_ref_n,
-            reserve_nm: self.reserve_nm,
+            forces_ref_n: self.command.forces_ref_n,
+            reserve_nm: self.command.reserve_nm,
             steer_torque_nm,
             antagonist_moment_nm: anti,
             agonist_moment_nm: ago,
         })
+    }
+}
+
+/// The largest `|lambda h|` the integration allows for the stretch reflex's fastest mode:
+/// well inside RK4's stability region (2.78 on the negative real axis), and accurate.
+const MAX_REFLEX_RATE_STEP: f64 = 0.5;
+
+/// Integration steps per control interval: as many as `integration_step_s` asks for, and
+/// more where the stretch reflex is so stiff (large Kd, Kp) that its fastest mode at the
+/// starting pose needs them (`|lambda h| <= MAX_REFLEX_RATE_STEP`).
+fn substeps_per_interval(model: &Model, params: &RunParams, reflex: &ReflexGains) -> usize {
+    let timing = &model.control.timing;
+    let mut step = timing.integration_step_s;
+    if let Some(r) = ReducedChain::from_model(model, params.grip_rad(), 0.0, params.elbow_wrap) {
+        let rate = reflex.fastest_rate_1_s(&r.wheel_moment_arms_m, r.m_eff_kg_m2);
+        if rate > 0.0 {
+            step = step.min(MAX_REFLEX_RATE_STEP / rate);
+        }
+    }
+    (timing.control_interval_s / step - 1e-9).ceil().max(1.0) as usize
+}
+
+fn chain_error(t: f64, theta: f64, grip_deg: f64, e: ChainFailure) -> HandwheelError {
+    HandwheelError::numerical(
+        t,
+        format!(
+            "{e} at wheel angle {:.1} deg (grip {grip_deg:.0} deg)",
+            theta.to_degrees()
+        ),
+    )
+}
+
+/// What one integration stage of the arm needs: the wheel's acceleration at a stage's
+/// `(theta, theta_dot)` under the interval's muscle command and the plant's torque.
+struct Stage<'a> {
+    model: &'a Model,
+    table: &'a mut Option<ChainTable>,
+    command: &'a MuscleCommand,
+    grip_rad: f64,
+    params: &'a RunParams,
+}
+
+impl Stage<'_> {
+    /// At time `t`, `dt` after the start of the interval: from the table where it
+    /// answers, from the full model otherwise (which reports why it cannot).
+    fn accel(
+        &mut self,
+        t: f64,
+        dt: f64,
+        theta: f64,
+        theta_dot: f64,
+        steer_torque_nm: f64,
+    ) -> Result<f64, HandwheelError> {
+        if let Some(r) = self.table.as_mut().and_then(|tb| tb.at(self.model, theta)) {
+            return Ok(self
+                .command
+                .theta_ddot_reduced(&r, theta_dot, dt, steer_torque_nm));
+        }
+        let chain = ChainState::new(self.model, self.grip_rad, theta, theta_dot)
+            .map_err(|e| chain_error(t, theta, self.params.grip_deg, e))?;
+        let muscles: &MuscleSet = &self.model.muscles;
+        Ok(self
+            .command
+            .theta_ddot_full(muscles, self.params.elbow_wrap, &chain, dt, steer_torque_nm))
     }
 }
 

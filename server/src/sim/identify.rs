@@ -184,9 +184,7 @@ pub fn lane_change_prediction(
     let mut theta = 0.0;
     for _ in 0..n {
         let x = car.pose().x_m;
-        for (i, y) in mpc.preview_mut().iter_mut().enumerate() {
-            *y = manoeuvre.y_des(x + speed * dt * (i + 1) as f64);
-        }
+        manoeuvre.fill_preview(x + speed * dt, speed * dt, mpc.preview_mut());
         let command = mpc.solve(&car.mpc_state())[0];
         for k in 0..per {
             let th0 = theta + (command - theta) * k as f64 / per as f64;

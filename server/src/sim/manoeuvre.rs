@@ -86,4 +86,75 @@ impl Manoeuvre {
             }
         }
     }
+
+    /// `y_des` at the evenly spaced distances `x_first_m + k step_m`, k = 0 .. out.len():
+    /// the MPC's preview. The same values as [`Self::y_des`] to rounding (1e-13 m over
+    /// a few hundred points): the cosine and sine along the grid come from one
+    /// `sin_cos` and a rotation per point, not a library call per point.
+    pub fn fill_preview(&self, x_first_m: f64, step_m: f64, out: &mut [f64]) {
+        match *self {
+            Manoeuvre::LaneChange {
+                start_m,
+                transition_m,
+                offset_m,
+            } => {
+                let pi = std::f64::consts::PI;
+                let s = |k: usize| (x_first_m + step_m * k as f64 - start_m) / transition_m;
+                let mut rotor: Option<Rotor> = None;
+                for (k, y) in out.iter_mut().enumerate() {
+                    let sk = s(k);
+                    *y = if sk <= 0.0 {
+                        0.0
+                    } else if sk >= 1.0 {
+                        offset_m
+                    } else {
+                        let r = rotor.get_or_insert_with(|| Rotor::new(pi * sk, pi * step_m / transition_m));
+                        let (_, c) = r.next();
+                        offset_m * 0.5 * (1.0 - c)
+                    };
+                }
+            }
+            Manoeuvre::Sine {
+                start_m,
+                wavelength_m,
+                amplitude_m,
+            } => {
+                let tau = std::f64::consts::TAU;
+                let mut rotor: Option<Rotor> = None;
+                for (k, y) in out.iter_mut().enumerate() {
+                    let x = x_first_m + step_m * k as f64;
+                    *y = if x <= start_m {
+                        0.0
+                    } else {
+                        let r = rotor.get_or_insert_with(|| {
+                            Rotor::new(tau * (x - start_m) / wavelength_m, tau * step_m / wavelength_m)
+                        });
+                        amplitude_m * r.next().0
+                    };
+                }
+            }
+        }
+    }
+}
+
+/// `(sin, cos)` of `phase0 + k dphase` for k = 0, 1, ... by rotation.
+struct Rotor {
+    sin_cos: (f64, f64),
+    step: (f64, f64),
+}
+
+impl Rotor {
+    fn new(phase0: f64, dphase: f64) -> Self {
+        Self {
+            sin_cos: phase0.sin_cos(),
+            step: dphase.sin_cos(),
+        }
+    }
+
+    fn next(&mut self) -> (f64, f64) {
+        let out = self.sin_cos;
+        let ((s, c), (ds, dc)) = (self.sin_cos, self.step);
+        self.sin_cos = (s * dc + c * ds, c * dc - s * ds);
+        out
+    }
 }

@@ -5,6 +5,7 @@ pub mod closed_loop;
 pub mod identify;
 pub mod integrator;
 pub mod manoeuvre;
+pub mod muscle_command;
 pub mod params;
 pub mod record;
 #[cfg(feature = "sweep")]

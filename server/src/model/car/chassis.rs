@@ -46,6 +46,9 @@ pub type CarState = [f64; N_STATE];
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Corner {
     pub kinematics: CornerKinematics,
+    /// sin and cos of the steer angle.
+    pub steer_sin: f64,
+    pub steer_cos: f64,
     /// Compression (bump positive, m) and its rate.
     pub travel_m: f64,
     pub fz_n: f64,
@@ -168,6 +171,7 @@ fn axle_corners(
         ch.rear_track_m
     };
     let mut corners = [Corner::default(); 2];
+    let steer = [kc[0].steer_rad.sin_cos(), kc[1].steer_rad.sin_cos()];
     let mut axle_fy = 0.0;
     for _pass in 0..2 {
         for k in 0..2 {
@@ -175,10 +179,12 @@ fn axle_corners(
             let side = if i % 2 == 0 { -1.0 } else { 1.0 }; // a left force loads the right wheel
             let geometric = side * axle_fy * kc[k].roll_centre_height_m / track;
             let fz = (statics[i] + suspension[i] + geometric).max(0.0);
-            let (sd, cd) = kc[k].steer_rad.sin_cos();
-            let f = tyre.forces(fz, state[KAPPA + i], state[TAN_ALPHA + i].atan());
+            let (sd, cd) = steer[k];
+            let f = tyre.forces_at_tan(fz, state[KAPPA + i], state[TAN_ALPHA + i]);
             corners[k] = Corner {
                 kinematics: kc[k],
+                steer_sin: sd,
+                steer_cos: cd,
                 travel_m: travel[i],
                 fz_n: fz,
                 fx_n: f.fx_n,
@@ -197,7 +203,7 @@ fn axle_corners(
 fn steer_torque(car: &CarModel, front: &[Corner; 2], travel: &[f64; 4], rack: f64, theta_sw_dot: f64) -> f64 {
     let mut steer_torque_nm = column_torque(car, theta_sw_dot);
     for (i, c) in front.iter().enumerate() {
-        let (sd, cd) = c.kinematics.steer_rad.sin_cos();
+        let (sd, cd) = (c.steer_sin, c.steer_cos);
         let heading = Vec3::new(cd, sd, 0.0);
         let left = Vec3::new(-sd, cd, 0.0);
         let force = heading * c.fx_n + left * c.fy_n + Vec3::z() * c.fz_n;
@@ -280,7 +286,7 @@ pub fn evaluate(
     d[SPEED_INTEGRAL] = error;
     for (i, c) in corners.iter().enumerate() {
         let (x, y) = pos[i];
-        let (sd, cd) = c.kinematics.steer_rad.sin_cos();
+        let (sd, cd) = (c.steer_sin, c.steer_cos);
         let (vcx, vcy) = (u - r * y, v + r * x);
         let vx = cd * vcx + sd * vcy;
         let vy = -sd * vcx + cd * vcy;

@@ -1,0 +1,212 @@
+//! The closed chain's functions of the wheel angle, tabulated (the reduced model's fast
+//! path).
+//!
+//! With the hand on the rim, the wheel angle theta fixes the whole arm (paper Sec. 2.1),
+//! so everything the forward dynamics needs between two control instants is a function of
+//! theta alone, times a known power of thetadot ([`super::closed_chain`]):
+//!
+//! `m_eff(theta) thetadd = sum_i m_i(theta) f_i + G(theta).tau_reserve
+//!                        - (b_0(theta) + b_2(theta) thetadot^2) + T_ext`,
+//!
+//! with `m_i = G.R_i` muscle i's moment arm about the wheel axis (the virtual work of its
+//! force on the wheel), its lengthening velocity `ldot_i = -m_i thetadot` (Table 1's
+//! geometry), its length `l_i(theta)`, and the bias split in its two parts: `b_0` gravity
+//! (arm and hand), `b_2` the velocity terms, which are exactly quadratic in thetadot.
+//!
+//! The table holds these 34 functions on a uniform grid of wheel angles and interpolates
+//! them with 4-point (cubic) Lagrange polynomials. Grid nodes are computed from the full
+//! model ([`ChainState`], [`MuscleGeometry`]) the first time a run needs them, into storage
+//! allocated once, so a run pays only for the angles it visits. Where a node cannot be
+//! computed (the arm cannot reach, or is straight) [`ChainTable::at`] answers `None` and
+//! the caller evaluates the full model, which reports the failure.
+//!
+//! At the default spacing of 0.25 deg the interpolation error is far below the
+//! integration's; `server/tests/chain_table.rs` holds it to the full model.
+
+use super::closed_chain::ChainState;
+use super::muscle_geometry::MuscleGeometry;
+use super::{Model, N_JOINTS, N_MUSCLES};
+use crate::math::Vec3;
+
+/// Grid spacing of the table (rad).
+pub const DEFAULT_SPACING_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
+/// The table covers wheel angles in `[-SPAN_RAD, SPAN_RAD]`; the arm cannot follow the
+/// rim further than a turn either way.
+pub const SPAN_RAD: f64 = 2.0 * std::f64::consts::PI;
+
+const M_EFF: usize = 0;
+const BIAS_0: usize = 1;
+const BIAS_2: usize = 2;
+const G: usize = 3;
+const LENGTH: usize = G + N_JOINTS;
+const WHEEL_ARM: usize = LENGTH + N_MUSCLES;
+const N_FIELDS: usize = WHEEL_ARM + N_MUSCLES;
+
+// Inline on purpose: the whole table is one allocation, made once per run.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Node {
+    Unknown,
+    Known([f64; N_FIELDS]),
+    /// The full model fails at this angle.
+    Failed,
+}
+
+/// The chain's functions at one wheel angle (see the module's equation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ReducedChain {
+    /// Effective inertia about the wheel axis (kg m^2).
+    pub m_eff_kg_m2: f64,
+    /// The bias torque without velocity, and its coefficient of thetadot^2 (N m, N m s^2).
+    pub bias_0_nm: f64,
+    pub bias_2_nm_s2: f64,
+    /// dq/dtheta.
+    pub g: Vec3,
+    pub lengths_m: [f64; N_MUSCLES],
+    /// Moment arm of each muscle about the wheel axis (m): its torque on the wheel per N.
+    pub wheel_moment_arms_m: [f64; N_MUSCLES],
+}
+
+impl ReducedChain {
+    /// From the full model at `theta` (the reference the table interpolates).
+    pub fn from_model(model: &Model, grip_rad: f64, theta: f64, elbow_wrap: bool) -> Option<Self> {
+        let moving = ChainState::new(model, grip_rad, theta, 1.0).ok()?;
+        let still = ChainState::new(model, grip_rad, theta, 0.0).ok()?;
+        let geometry = MuscleGeometry::new(&model.muscles, &still.frames, elbow_wrap);
+        Some(Self {
+            m_eff_kg_m2: still.m_eff,
+            bias_0_nm: still.bias_nm,
+            bias_2_nm_s2: moving.bias_nm - still.bias_nm,
+            g: still.g,
+            lengths_m: geometry.lengths(),
+            wheel_moment_arms_m: std::array::from_fn(|i| {
+                (0..N_JOINTS)
+                    .map(|j| still.g[j] * geometry.moment_arms[j][i])
+                    .sum()
+            }),
+        })
+    }
+
+    fn to_fields(self) -> [f64; N_FIELDS] {
+        let mut v = [0.0; N_FIELDS];
+        v[M_EFF] = self.m_eff_kg_m2;
+        v[BIAS_0] = self.bias_0_nm;
+        v[BIAS_2] = self.bias_2_nm_s2;
+        v[G..G + N_JOINTS].copy_from_slice(self.g.as_slice());
+        v[LENGTH..LENGTH + N_MUSCLES].copy_from_slice(&self.lengths_m);
+        v[WHEEL_ARM..WHEEL_ARM + N_MUSCLES].copy_from_slice(&self.wheel_moment_arms_m);
+        v
+    }
+
+    fn from_fields(v: &[f64; N_FIELDS]) -> Self {
+        Self {
+            m_eff_kg_m2: v[M_EFF],
+            bias_0_nm: v[BIAS_0],
+            bias_2_nm_s2: v[BIAS_2],
+            g: Vec3::new(v[G], v[G + 1], v[G + 2]),
+            lengths_m: std::array::from_fn(|i| v[LENGTH + i]),
+            wheel_moment_arms_m: std::array::from_fn(|i| v[WHEEL_ARM + i]),
+        }
+    }
+
+    /// Wheel acceleration (rad/s^2) under muscle forces, reserve torques and the car's
+    /// torque on the wheel, at wheel rate `theta_dot`: the module's equation, the same as
+    /// [`ChainState::theta_ddot`] with `tau = R f + tau_reserve`.
+    pub fn theta_ddot(
+        &self,
+        theta_dot: f64,
+        forces_n: &[f64; N_MUSCLES],
+        reserve_nm: &[f64; N_JOINTS],
+        external_torque_nm: f64,
+    ) -> f64 {
+        let muscles: f64 = (0..N_MUSCLES)
+            .map(|i| self.wheel_moment_arms_m[i] * forces_n[i])
+            .sum();
+        let reserves = self.g.dot(&Vec3::from(*reserve_nm));
+        let bias = self.bias_0_nm + self.bias_2_nm_s2 * theta_dot * theta_dot;
+        (muscles + reserves - bias + external_torque_nm) / self.m_eff_kg_m2
+    }
+
+    /// Lengthening velocities (m/s) at wheel rate `theta_dot`: `ldot_i = -m_i thetadot`.
+    pub fn lengthening_velocities(&self, theta_dot: f64) -> [f64; N_MUSCLES] {
+        std::array::from_fn(|i| -self.wheel_moment_arms_m[i] * theta_dot)
+    }
+}
+
+/// The tabulated chain of one run (one model, grip and wrap choice).
+#[derive(Debug, Clone)]
+pub struct ChainTable {
+    grip_rad: f64,
+    elbow_wrap: bool,
+    spacing_rad: f64,
+    nodes: Vec<Node>,
+}
+
+impl ChainTable {
+    /// An empty table over `[-SPAN_RAD, SPAN_RAD]` at `spacing_rad`; its storage is
+    /// allocated here, once.
+    pub fn new(grip_rad: f64, elbow_wrap: bool, spacing_rad: f64) -> Self {
+        assert!(
+            spacing_rad > 0.0 && spacing_rad.is_finite(),
+            "table spacing must be positive"
+        );
+        let n = (2.0 * SPAN_RAD / spacing_rad).ceil() as usize + 1;
+        Self {
+            grip_rad,
+            elbow_wrap,
+            spacing_rad,
+            nodes: vec![Node::Unknown; n],
+        }
+    }
+
+    pub fn spacing_rad(&self) -> f64 {
+        self.spacing_rad
+    }
+
+    /// How many grid angles have been computed so far.
+    pub fn computed_nodes(&self) -> usize {
+        self.nodes.iter().filter(|n| !matches!(n, Node::Unknown)).count()
+    }
+
+    fn node(&mut self, model: &Model, k: usize) -> Option<&[f64; N_FIELDS]> {
+        if let Node::Unknown = self.nodes[k] {
+            let theta = -SPAN_RAD + k as f64 * self.spacing_rad;
+            self.nodes[k] = match ReducedChain::from_model(model, self.grip_rad, theta, self.elbow_wrap) {
+                Some(r) => Node::Known(r.to_fields()),
+                None => Node::Failed,
+            };
+        }
+        match &self.nodes[k] {
+            Node::Known(v) => Some(v),
+            _ => None,
+        }
+    }
+
+    /// The chain's functions at `theta`, interpolated; `None` where the table cannot
+    /// answer (outside its span, or next to an angle where the full model fails). `model`
+    /// must be the same every call (the one the run was built with).
+    pub fn at(&mut self, model: &Model, theta: f64) -> Option<ReducedChain> {
+        let x = (theta + SPAN_RAD) / self.spacing_rad;
+        if !(x >= 1.0 && x < (self.nodes.len() - 2) as f64) {
+            return None;
+        }
+        let k = x.floor();
+        let s = x - k;
+        let k = k as usize;
+        // 4-point Lagrange weights on the nodes k-1 .. k+2 at k + s.
+        let w = [
+            -s * (s - 1.0) * (s - 2.0) / 6.0,
+            (s + 1.0) * (s - 1.0) * (s - 2.0) / 2.0,
+            -(s + 1.0) * s * (s - 2.0) / 2.0,
+            (s + 1.0) * s * (s - 1.0) / 6.0,
+        ];
+        let mut out = [0.0; N_FIELDS];
+        for (m, wm) in w.iter().enumerate() {
+            let v = self.node(model, k + m - 1)?;
+            for (o, vi) in out.iter_mut().zip(v) {
+                *o += wm * vi;
+            }
+        }
+        Some(ReducedChain::from_fields(&out))
+    }
+}

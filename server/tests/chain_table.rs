@@ -1,0 +1,160 @@
+//! The tabulated chain (`model::chain_table`) against the full model it interpolates: the
+//! reduced equation is the full one (an identity, to rounding), the interpolation error is
+//! far below the integration's, the lengthening velocities are the lengths' derivatives
+//! (finite differences), and the table never answers where the full model fails.
+
+use handwheel::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RAD};
+use handwheel::model::closed_chain::ChainState;
+use handwheel::model::muscle_geometry::MuscleGeometry;
+use handwheel::model::{Model, N_JOINTS, N_MUSCLES};
+
+/// A small deterministic generator (no test depends on a seed it cannot reproduce).
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn model() -> Model {
+    Model::paper().unwrap()
+}
+
+#[test]
+fn the_reduced_equation_is_the_full_one() {
+    let m = model();
+    let mut rng = Lcg(7);
+    let mut worst = 0.0f64;
+    for wrap in [false, true] {
+        for _ in 0..200 {
+            let grip = rng.range(30.0, 150.0).to_radians();
+            let theta = rng.range(-0.6, 0.6);
+            let theta_dot = rng.range(-3.0, 3.0);
+            let Some(r) = ReducedChain::from_model(&m, grip, theta, wrap) else {
+                continue;
+            };
+            let chain = ChainState::new(&m, grip, theta, theta_dot).unwrap();
+            let geometry = MuscleGeometry::new(&m.muscles, &chain.frames, wrap);
+            let forces: [f64; N_MUSCLES] = std::array::from_fn(|_| rng.range(0.0, 300.0));
+            let reserve: [f64; N_JOINTS] = std::array::from_fn(|_| rng.range(-5.0, 5.0));
+            let steer = rng.range(-3.0, 3.0);
+            let muscle_tau = geometry.joint_torques(&forces);
+            let tau: [f64; N_JOINTS] = std::array::from_fn(|j| muscle_tau[j] + reserve[j]);
+            let full = chain.theta_ddot(&tau, steer);
+            let reduced = r.theta_ddot(theta_dot, &forces, &reserve, steer);
+            let scale = full.abs().max(1.0);
+            worst = worst.max((full - reduced).abs() / scale);
+            let v_full = geometry.lengthening_velocities(&chain.qd);
+            let v_reduced = r.lengthening_velocities(theta_dot);
+            for i in 0..N_MUSCLES {
+                assert!(
+                    (v_full[i] - v_reduced[i]).abs() < 1e-12,
+                    "muscle {i}: {} vs {}",
+                    v_full[i],
+                    v_reduced[i]
+                );
+            }
+        }
+    }
+    println!("reduced vs full wheel acceleration: largest relative difference {worst:.1e}");
+    assert!(worst < 1e-10, "{worst}");
+}
+
+#[test]
+fn lengthening_velocity_per_wheel_rate_is_minus_the_lengths_derivative() {
+    let m = model();
+    let grip = m.wheel.grip_rad;
+    let h = 1e-6;
+    for wrap in [false, true] {
+        for theta in [-0.5, -0.2, 0.0, 0.3, 0.5] {
+            let r = ReducedChain::from_model(&m, grip, theta, wrap).unwrap();
+            let up = ReducedChain::from_model(&m, grip, theta + h, wrap).unwrap();
+            let down = ReducedChain::from_model(&m, grip, theta - h, wrap).unwrap();
+            for i in 0..N_MUSCLES {
+                let fd = (up.lengths_m[i] - down.lengths_m[i]) / (2.0 * h);
+                let arm = r.wheel_moment_arms_m[i];
+                assert!(
+                    (fd + arm).abs() < 1e-8,
+                    "muscle {i} at {theta}: dl/dtheta {fd} vs -m {}",
+                    -arm
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn interpolation_is_far_below_the_integration_error() {
+    let m = model();
+    let mut rng = Lcg(11);
+    let (mut worst_length_m, mut worst_arm_m, mut worst_rel) = (0.0f64, 0.0f64, 0.0f64);
+    for wrap in [false, true] {
+        for grip_deg in [45.0f64, 90.0, 120.0] {
+            let mut table = ChainTable::new(grip_deg.to_radians(), wrap, DEFAULT_SPACING_RAD);
+            for _ in 0..300 {
+                let theta = rng.range(-0.7, 0.7);
+                let Some(exact) = ReducedChain::from_model(&m, grip_deg.to_radians(), theta, wrap) else {
+                    continue;
+                };
+                let Some(t) = table.at(&m, theta) else {
+                    continue;
+                };
+                for i in 0..N_MUSCLES {
+                    worst_length_m = worst_length_m.max((t.lengths_m[i] - exact.lengths_m[i]).abs());
+                    worst_arm_m =
+                        worst_arm_m.max((t.wheel_moment_arms_m[i] - exact.wheel_moment_arms_m[i]).abs());
+                }
+                let rel = |a: f64, b: f64| (a - b).abs() / b.abs().max(1e-3);
+                worst_rel = worst_rel
+                    .max(rel(t.m_eff_kg_m2, exact.m_eff_kg_m2))
+                    .max(rel(t.bias_0_nm, exact.bias_0_nm))
+                    .max(rel(t.bias_2_nm_s2, exact.bias_2_nm_s2));
+                for j in 0..N_JOINTS {
+                    worst_rel = worst_rel.max(rel(t.g[j], exact.g[j]));
+                }
+            }
+        }
+    }
+    println!(
+        "table at {:.2} deg vs the full model: lengths {worst_length_m:.1e} m, wheel moment arms \
+         {worst_arm_m:.1e} m, inertia, bias and dq/dtheta {worst_rel:.1e} relative",
+        DEFAULT_SPACING_RAD.to_degrees()
+    );
+    assert!(worst_length_m < 1e-9, "{worst_length_m}");
+    assert!(worst_arm_m < 1e-7, "{worst_arm_m}");
+    assert!(worst_rel < 1e-6, "{worst_rel}");
+}
+
+#[test]
+fn the_table_never_answers_where_the_full_model_fails() {
+    let m = model();
+    // A grip far round the rim: the arm cannot follow the wheel through a half turn.
+    for grip_deg in [90.0f64, 150.0] {
+        let grip = grip_deg.to_radians();
+        let mut table = ChainTable::new(grip, false, DEFAULT_SPACING_RAD);
+        let (mut failing, mut answered) = (0, 0);
+        for k in -720..=720 {
+            let theta = (k as f64 * 0.25).to_radians();
+            let full = ChainState::new(&m, grip, theta, 0.0);
+            let t = table.at(&m, theta);
+            if full.is_err() {
+                failing += 1;
+                assert!(
+                    t.is_none(),
+                    "grip {grip_deg}: the table answers at {theta} rad where the model fails"
+                );
+            } else if t.is_some() {
+                answered += 1;
+            }
+        }
+        println!("grip {grip_deg} deg: {failing} of 1441 angles fail in the full model, the table answers {answered}");
+        assert!(failing > 0 && answered > 100, "{failing} {answered}");
+    }
+}
