@@ -110,6 +110,44 @@ fn params(m: &Model, patch: Value) -> RunParams {
     RunParams::from_patch(m, &ParamsPatch::from_json(&patch).unwrap()).unwrap()
 }
 
+/// Per entity of a recording: rows on the `sim_time` timeline, and the number of
+/// instances of its strips and colours over all rows.
+fn entity_rows(path: &std::path::Path) -> std::collections::HashMap<String, (usize, usize)> {
+    use rerun::log::{Chunk, LogMsg};
+    let mut out = std::collections::HashMap::new();
+    let timeline = rerun::TimelineName::from_static_str(handwheel::edges::recording::TIMELINE);
+    let reader = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    for msg in re_log_encoding::DecoderApp::decode_lazy(reader) {
+        let LogMsg::ArrowMsg(store, arrow) = msg.unwrap() else {
+            continue;
+        };
+        if store.kind() != rerun::StoreKind::Recording {
+            continue;
+        }
+        let chunk = Chunk::from_arrow_msg(&arrow).unwrap();
+        if chunk.timelines().get(&timeline).is_none() {
+            continue;
+        }
+        let entity = chunk
+            .entity_path()
+            .to_string()
+            .trim_start_matches('/')
+            .to_string();
+        let e = out.entry(entity).or_insert((0, 0));
+        e.0 += chunk.num_rows();
+        for descr in chunk.component_descriptors() {
+            let c = descr.component.as_str();
+            if c.ends_with("strips") || c.ends_with("colors") {
+                e.1 += chunk
+                    .iter_component_offsets(descr.component)
+                    .map(|span| span.len)
+                    .sum::<usize>();
+            }
+        }
+    }
+    out
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
 async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
     let server = start("run").await;
@@ -135,6 +173,25 @@ async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
     for (row, r) in rec.rows.iter().zip(&lib.records) {
         let csv = handwheel::edges::csv::row(r);
         assert_eq!(&row[..csv.len()], &csv[..]);
+    }
+
+    // Every per-frame entity holds one row per frame on the sim_time timeline, and the
+    // muscles fourteen strips with fourteen colours in each.
+    let rows = entity_rows(&server.dir.join(&recording));
+    for entity in [
+        "arm/segments",
+        "arm/joints",
+        "arm/muscles",
+        "arm/wheel/spokes",
+        "arm/wheel/grip",
+        "road/car",
+        "road/driven",
+    ] {
+        let (n, instances) = rows.get(entity).copied().unwrap_or_default();
+        assert_eq!(n, frames.len(), "{entity}: {n} rows for {} frames", frames.len());
+        if entity == "arm/muscles" {
+            assert_eq!(instances, 2 * 14 * frames.len(), "strips and colours of {entity}");
+        }
     }
 
     // A replay streams the same frames.

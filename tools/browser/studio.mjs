@@ -61,6 +61,7 @@ try {
   // Latency: playback as fast as possible, then move the grip control.
   await page.selectOption('#playback', 'max');
   result.latencies = [];
+  const timingBefore = await page.evaluate(() => ({ ...window.studio.timing }));
   for (const grip of [45, 60, 30]) {
     const before = await page.evaluate(() => window.studio.marks.length);
     await page.fill('#param-grip_deg', String(grip));
@@ -69,6 +70,10 @@ try {
     const m = await page.evaluate(() => window.studio.marks[window.studio.marks.length - 1]);
     result.latencies.push({ grip, firstFrameMs: m.first - m.start, wholeResultMs: m.doneOnScreen - m.start, doneMessageMs: m.doneMessage - m.start });
   }
+  // Where the page's main thread spent those three runs (ms), for the latency report.
+  const timingAfter = await page.evaluate(() => ({ ...window.studio.timing }));
+  result.latencyTiming = Object.fromEntries(Object.keys(timingAfter).map(k => [k, timingAfter[k] - timingBefore[k]]));
+  step(`main thread over the three runs: ${JSON.stringify(result.latencyTiming)}`);
   await page.waitForTimeout(300);
   result.afterSignature = await page.evaluate(() => window.studio.plotSignature());
   result.afterRun = await page.evaluate(() => ({ frames: window.studio.frames.length, grip: window.studio.meta.params.grip_deg ?? null }));

@@ -4,7 +4,8 @@
 //! - [`files`]: atomic writes (temporary name, then rename);
 //! - [`opensim`]: `export-opensim`, the run as OpenSim 4 model and data files;
 //! - [`protocol`]: the WebSocket messages shared with the viewer;
-//! - [`recording`]: Rerun recordings, written and read back (feature `recording`);
+//! - [`recording`]: Rerun recordings, written and read back (feature `recording`), with
+//!   [`recording_columns`], what changes per frame, sent as columns;
 //! - [`server`]: `handwheel serve`, HTTP and WebSocket (feature `server`);
 //! - [`report`]: `handwheel report`, the paper's figures and claims (feature `report`);
 //! - [`run_files`]: a run's summary.json and timeseries.csv;
@@ -20,6 +21,8 @@ pub mod opensim;
 pub mod protocol;
 #[cfg(feature = "recording")]
 pub mod recording;
+#[cfg(feature = "recording")]
+pub mod recording_columns;
 #[cfg(feature = "report")]
 pub mod report;
 pub mod run_files;

@@ -7,12 +7,17 @@
 //! lines, desired path), the car's pose, every signal of the CSV (plus the car's x and
 //! yaw) as a scalar series under `signals/NAME` on the `sim_time` timeline, the run's
 //! parameters as a text document, and a blueprint for the Rerun Viewer.
+//!
+//! What changes from frame to frame is kept as columns while the run streams and sent when
+//! it finishes ([`super::recording_columns`]): one chunk per entity instead of a hundred
+//! row logs per frame.
 
 use std::path::{Path, PathBuf};
 
 use rerun::blueprint::{Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
 
 use super::protocol::{Frame, Meta};
+use super::recording_columns::FrameColumns;
 use crate::sim::RunParams;
 use crate::HandwheelError;
 
@@ -21,7 +26,7 @@ pub const APPLICATION_ID: &str = "handwheel";
 /// The timeline of simulated time.
 pub const TIMELINE: &str = "sim_time";
 
-fn rr_err(e: impl std::fmt::Display) -> HandwheelError {
+pub(crate) fn rr_err(e: impl std::fmt::Display) -> HandwheelError {
     HandwheelError::Io(format!("rerun: {e}"))
 }
 
@@ -36,7 +41,7 @@ pub fn viridis(x: f64) -> [u8; 3] {
     std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)
 }
 
-fn p32(p: &[f64; 3]) -> [f32; 3] {
+pub(crate) fn p32(p: &[f64; 3]) -> [f32; 3] {
     [p[0] as f32, p[1] as f32, p[2] as f32]
 }
 
@@ -45,8 +50,8 @@ pub struct RecordingWriter {
     rec: rerun::RecordingStream,
     tmp_path: PathBuf,
     final_path: PathBuf,
-    signal_paths: Vec<String>,
     meta: Meta,
+    columns: FrameColumns,
 }
 
 impl RecordingWriter {
@@ -74,8 +79,8 @@ impl RecordingWriter {
             rec,
             tmp_path,
             final_path,
-            signal_paths: meta.signal_names.iter().map(|n| format!("signals/{n}")).collect(),
             meta: meta.clone(),
+            columns: FrameColumns::new(meta),
         };
         writer.log_static()?;
         Ok(writer)
@@ -139,86 +144,12 @@ impl RecordingWriter {
                     .with_colors([[60u8, 60, 60]]),
             )
             .map_err(rr_err)?;
-        Ok(())
+        FrameColumns::log_static(&self.rec, m)
     }
 
-    /// Log one frame at its simulated time.
-    pub fn log_frame(&self, frame: &Frame) -> Result<(), HandwheelError> {
-        let rec = &self.rec;
-        rec.set_duration_secs(TIMELINE, frame.t);
-        let (s, e, w) = (p32(&frame.shoulder), p32(&frame.elbow), p32(&frame.wrist));
-        rec.log(
-            "arm/segments",
-            &rerun::LineStrips3D::new([vec![s, e], vec![e, w]])
-                .with_radii([0.03f32, 0.025])
-                .with_colors([[230u8, 200, 170], [220, 190, 160]]),
-        )
-        .map_err(rr_err)?;
-        rec.log(
-            "arm/joints",
-            &rerun::Points3D::new([s, e, w]).with_radii([0.035f32]),
-        )
-        .map_err(rr_err)?;
-        let strips: Vec<Vec<[f32; 3]>> = frame
-            .muscle_paths
-            .iter()
-            .map(|p| p.iter().map(p32).collect())
-            .collect();
-        let colors: Vec<[u8; 3]> = frame.activations.iter().map(|a| viridis(*a)).collect();
-        rec.log(
-            "arm/muscles",
-            &rerun::LineStrips3D::new(strips)
-                .with_colors(colors)
-                .with_radii([0.006f32])
-                .with_labels(self.meta.muscle_names.clone()),
-        )
-        .map_err(rr_err)?;
-        // Spokes and the grip point turn with the wheel.
-        let c = self.meta.wheel_centre_m;
-        let (u, v) = rim_basis(&self.meta.wheel_axis);
-        let r = self.meta.wheel_radius_m;
-        let point = |a: f64| {
-            p32(&std::array::from_fn(|i| {
-                c[i] + r * (a.cos() * u[i] + a.sin() * v[i])
-            }))
-        };
-        // u points to 12 o'clock at zero wheel angle, v to 9 o'clock.
-        let th = frame.wheel_angle_rad;
-        let spokes: Vec<Vec<[f32; 3]>> = [0.5, 1.5 + 0.33, 1.5 - 0.33 + 1.0]
-            .iter()
-            .map(|k| vec![p32(&c), point(th + k * std::f64::consts::PI)])
-            .collect();
-        rec.log(
-            "arm/wheel/spokes",
-            &rerun::LineStrips3D::new(spokes).with_radii([0.008f32]),
-        )
-        .map_err(rr_err)?;
-        rec.log(
-            "arm/wheel/grip",
-            &rerun::Points3D::new([w])
-                .with_radii([0.02f32])
-                .with_colors([[255u8, 140, 0]]),
-        )
-        .map_err(rr_err)?;
-        let [x, y, yaw] = frame.car;
-        rec.log(
-            "road/car",
-            &rerun::Transform3D::from_translation_rotation(
-                [x as f32, y as f32, 0.0],
-                rerun::RotationAxisAngle::new([0.0f32, 0.0, 1.0], rerun::Angle::from_radians(yaw as f32)),
-            ),
-        )
-        .map_err(rr_err)?;
-        rec.log(
-            "road/driven",
-            &rerun::Points3D::new([[x as f32, y as f32, 0.02]]).with_radii([0.15f32]),
-        )
-        .map_err(rr_err)?;
-        for (path, value) in self.signal_paths.iter().zip(&frame.signals) {
-            rec.log(path.as_str(), &rerun::Scalars::new([*value]))
-                .map_err(rr_err)?;
-        }
-        Ok(())
+    /// Keep one frame (sent with the others when the recording finishes).
+    pub fn log_frame(&mut self, frame: &Frame) -> Result<(), HandwheelError> {
+        self.columns.push(&self.meta, frame)
     }
 
     /// Store the run's summary (a text document in the recording), then finish.
@@ -230,8 +161,9 @@ impl RecordingWriter {
         self.finish()
     }
 
-    /// Flush, close and rename to the final name.
+    /// Send the frames, flush, close and rename to the final name.
     pub fn finish(self) -> Result<PathBuf, HandwheelError> {
+        self.columns.send(&self.rec, &self.meta)?;
         self.rec.flush_blocking().map_err(rr_err)?;
         drop(self.rec);
         std::fs::rename(&self.tmp_path, &self.final_path)?;
@@ -256,7 +188,7 @@ pub fn write_run(
 ) -> Result<PathBuf, HandwheelError> {
     use super::protocol;
     let meta = protocol::meta(model, &output.params, output.records.len());
-    let writer = RecordingWriter::create(dir, name, &meta)?;
+    let mut writer = RecordingWriter::create(dir, name, &meta)?;
     for r in &output.records {
         writer.log_frame(&protocol::frame_from_signals(
             model,
@@ -269,7 +201,7 @@ pub fn write_run(
 
 /// Two unit vectors spanning the wheel's plane: 12 o'clock at zero angle, then 9 o'clock
 /// (a positive wheel angle turns 12 o'clock toward 9).
-fn rim_basis(axis: &[f64; 3]) -> ([f64; 3], [f64; 3]) {
+pub(crate) fn rim_basis(axis: &[f64; 3]) -> ([f64; 3], [f64; 3]) {
     // 12 o'clock: the world's up (Z) projected onto the wheel's plane.
     let along = axis[2];
     let up = [-along * axis[0], -along * axis[1], 1.0 - along * axis[2]];

@@ -49,7 +49,7 @@ pub fn run(
     let mut sim = Simulation::new(model, params)?;
     let name = new_recording_name();
     let meta = protocol::meta(model, params, sim.n_steps());
-    let writer = RecordingWriter::create(&state.recordings_dir, &name, &meta)?;
+    let mut writer = RecordingWriter::create(&state.recordings_dir, &name, &meta)?;
     let mut listening = sink(ServerMessage::Meta(Box::new(meta)));
     let mut records = Vec::with_capacity(sim.n_steps());
     let mut failure = None;

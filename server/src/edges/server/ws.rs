@@ -64,6 +64,19 @@ async fn send(ws: &mut futures_util::stream::SplitSink<WebSocket, Message>, msg:
     }
 }
 
+/// Queue a message without flushing (see [`MAX_MESSAGES_PER_FLUSH`]).
+async fn feed(ws: &mut futures_util::stream::SplitSink<WebSocket, Message>, msg: &ServerMessage) -> bool {
+    match serde_json::to_string(msg) {
+        Ok(text) => ws.feed(Message::Text(text.into())).await.is_ok(),
+        Err(_) => false,
+    }
+}
+
+/// Messages a run has already queued are written together, up to this many per flush:
+/// one write for a burst instead of one per frame (each message stays its own WebSocket
+/// message; a client sees no difference but the speed).
+const MAX_MESSAGES_PER_FLUSH: usize = 64;
+
 async fn connection(socket: WebSocket, state: Arc<AppState>) {
     let (mut out, mut incoming) = socket.split();
     let Ok(_client_permit) = state.ws_slots.clone().try_acquire_owned() else {
@@ -95,10 +108,20 @@ async fn connection(socket: WebSocket, state: Arc<AppState>) {
                 }
             }
             Some(msg) = rx.recv() => {
-                if matches!(msg, ServerMessage::Done { .. }) {
-                    running.store(false, Ordering::Relaxed);
+                let mut next = Some(msg);
+                let mut queued = 0;
+                let mut ok = true;
+                while let Some(msg) = next.take() {
+                    if matches!(msg, ServerMessage::Done { .. }) {
+                        running.store(false, Ordering::Relaxed);
+                    }
+                    ok = feed(&mut out, &msg).await;
+                    queued += 1;
+                    if ok && queued < MAX_MESSAGES_PER_FLUSH {
+                        next = rx.try_recv().ok();
+                    }
                 }
-                if !send(&mut out, &msg).await { break; }
+                if !(ok && out.flush().await.is_ok()) { break; }
             }
         }
         if state.shutting_down() && !running.load(Ordering::Relaxed) {
