@@ -147,47 +147,33 @@ impl FrameColumns {
         let send = |path: &str, columns: Vec<rerun::SerializedComponentColumn>| {
             rec.send_columns(path, times(), columns).map_err(rr_err)
         };
-        send(
-            "arm/segments",
-            rerun::LineStrips3D::update_fields()
-                .with_strips(self.segments.clone())
-                .columns(rows(2))
-                .map_err(rr_err)?
-                .collect(),
-        )?;
-        send(
-            "arm/joints",
-            rerun::Points3D::update_fields()
-                .with_positions(self.joints.iter().copied())
-                .columns(rows(3))
-                .map_err(rr_err)?
-                .collect(),
-        )?;
-        send(
+        let points = |path: &str, positions: &[[f32; 3]], per_row: usize| {
+            send(
+                path,
+                rerun::Points3D::update_fields()
+                    .with_positions(positions.iter().copied())
+                    .columns(rows(per_row))
+                    .map_err(rr_err)?
+                    .collect(),
+            )
+        };
+        let strips = |path: &str, strips: &[Vec<[f32; 3]>], colors: &[[u8; 3]], per_row: usize| {
+            let mut batch = rerun::LineStrips3D::update_fields().with_strips(strips.to_vec());
+            if !colors.is_empty() {
+                batch = batch.with_colors(colors.iter().copied());
+            }
+            send(path, batch.columns(rows(per_row)).map_err(rr_err)?.collect())
+        };
+        strips("arm/segments", &self.segments, &[], 2)?;
+        points("arm/joints", &self.joints, 3)?;
+        strips(
             "arm/muscles",
-            rerun::LineStrips3D::update_fields()
-                .with_strips(self.muscles.clone())
-                .with_colors(self.muscle_colors.iter().copied())
-                .columns(rows(meta.muscle_names.len()))
-                .map_err(rr_err)?
-                .collect(),
+            &self.muscles,
+            &self.muscle_colors,
+            meta.muscle_names.len(),
         )?;
-        send(
-            "arm/wheel/spokes",
-            rerun::LineStrips3D::update_fields()
-                .with_strips(self.spokes.clone())
-                .columns(rows(N_SPOKES))
-                .map_err(rr_err)?
-                .collect(),
-        )?;
-        send(
-            "arm/wheel/grip",
-            rerun::Points3D::update_fields()
-                .with_positions(self.grip.iter().copied())
-                .columns(rows(1))
-                .map_err(rr_err)?
-                .collect(),
-        )?;
+        strips("arm/wheel/spokes", &self.spokes, &[], N_SPOKES)?;
+        points("arm/wheel/grip", &self.grip, 1)?;
         send(
             "road/car",
             rerun::Transform3D::update_fields()
@@ -199,14 +185,7 @@ impl FrameColumns {
                 .map_err(rr_err)?
                 .collect(),
         )?;
-        send(
-            "road/driven",
-            rerun::Points3D::update_fields()
-                .with_positions(self.driven.iter().copied())
-                .columns(rows(1))
-                .map_err(rr_err)?
-                .collect(),
-        )?;
+        points("road/driven", &self.driven, 1)?;
         for (path, values) in self.signal_paths.iter().zip(&self.signals) {
             send(
                 path,
