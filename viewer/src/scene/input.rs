@@ -38,26 +38,30 @@ pub struct SceneFrame {
     pub car: [f64; 3],
 }
 
-/// A message of the protocol: `{"type": "meta", ...}` or `{"type": "frame", ...}`.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase")]
-enum Message {
-    Meta(SceneMeta),
-    Frame(SceneFrame),
+/// The `type` tag of a protocol message (`{"type": "meta", ...}`, `{"type": "frame",
+/// ...}`), read without keeping anything else: a message is then parsed once, straight
+/// into its struct (serde's tagged enums buffer the whole message first, which cost the
+/// page more than the frame's drawing).
+#[derive(Deserialize)]
+struct TypeTag<'a> {
+    #[serde(rename = "type", borrow, default)]
+    kind: Option<std::borrow::Cow<'a, str>>,
 }
 
+/// `json` as a `what` message: its tag, if it has one, must say so.
 fn parse<T: serde::de::DeserializeOwned>(what: &str, json: &str) -> Result<T, ViewerError> {
-    serde_json::from_str(json).map_err(|e| ViewerError::invalid(what, format!("not a {what} message: {e}")))
+    let bad = |e: serde_json::Error| ViewerError::invalid(what, format!("not a {what} message: {e}"));
+    let tag: TypeTag = serde_json::from_str(json).map_err(bad)?;
+    if let Some(kind) = tag.kind.filter(|k| k != what) {
+        return Err(ViewerError::invalid(what, format!("got a {kind} message")));
+    }
+    serde_json::from_str(json).map_err(bad)
 }
 
 impl SceneMeta {
     /// From a `meta` message, with or without its `type` tag.
     pub fn from_json(json: &str) -> Result<Self, ViewerError> {
-        match parse::<Message>("meta", json) {
-            Ok(Message::Meta(m)) => Ok(m),
-            Ok(Message::Frame(_)) => Err(ViewerError::invalid("meta", "got a frame message")),
-            Err(_) => parse("meta", json),
-        }
+        parse("meta", json)
     }
 }
 
@@ -65,11 +69,7 @@ impl SceneFrame {
     /// From a `frame` message, with or without its `type` tag (its values are checked
     /// when the viewer takes it, `Viewer::push_frame`).
     pub fn from_json(json: &str) -> Result<Self, ViewerError> {
-        match parse::<Message>("frame", json) {
-            Ok(Message::Frame(f)) => Ok(f),
-            Ok(Message::Meta(_)) => Err(ViewerError::invalid("frame", "got a meta message")),
-            Err(_) => parse("frame", json),
-        }
+        parse("frame", json)
     }
 
     /// Every number finite, one activation per muscle path.
@@ -105,5 +105,37 @@ impl SceneFrame {
             ));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FRAME: &str = r#""t":0.5,"shoulder":[0,0,0],"elbow":[0.1,0,0],"wrist":[0.2,0,0],
+        "muscle_paths":[[[0,0,0],[0.1,0,0]]],"activations":[0.25],"wheel_angle_rad":0.1,
+        "car":[1,2,0.01],"signals":[1,2,3]"#;
+
+    #[test]
+    fn a_frame_parses_with_its_tag_without_it_and_with_an_escaped_tag() {
+        for json in [
+            format!(r#"{{"type":"frame",{FRAME}}}"#),
+            format!("{{{FRAME}}}"),
+            format!(r#"{{{FRAME},"type":"fr\u0061me"}}"#),
+        ] {
+            let f = SceneFrame::from_json(&json).unwrap();
+            assert_eq!(
+                (f.t, f.activations.as_slice(), f.car),
+                (0.5, &[0.25][..], [1.0, 2.0, 0.01])
+            );
+        }
+    }
+
+    #[test]
+    fn a_message_of_another_type_is_refused_by_name() {
+        let e = SceneFrame::from_json(&format!(r#"{{"type":"meta",{FRAME}}}"#)).unwrap_err();
+        assert!(e.to_string().contains("got a meta message"), "{e}");
+        let e = SceneFrame::from_json(r#"{"type":"frame","t":1}"#).unwrap_err();
+        assert!(e.to_string().contains("missing field"), "{e}");
     }
 }
