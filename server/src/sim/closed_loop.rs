@@ -205,8 +205,7 @@ impl Simulation {
     }
 
     fn chain(&self, t: f64, theta: f64, theta_dot: f64) -> Result<ChainState, HandwheelError> {
-        ChainState::new(&self.model, self.grip_rad, theta, theta_dot)
-            .map_err(|e| chain_error(t, theta, self.params.grip_deg, e))
+        full_chain(&self.model, &self.params, t, theta, theta_dot)
     }
 
     /// The MPC's command for this interval (re-solving when the applied moves run out).
@@ -262,7 +261,6 @@ impl Simulation {
                 model: &self.model,
                 table: &mut self.table,
                 command: &self.command,
-                grip_rad: self.grip_rad,
                 params: &self.params,
             };
             let (theta1, theta_dot1) =
@@ -359,6 +357,18 @@ fn substeps_per_interval(model: &Model, params: &RunParams, reflex: &ReflexGains
     (timing.control_interval_s / step - 1e-9).ceil().max(1.0) as usize
 }
 
+/// The full model's chain at `(theta, theta_dot)`; a failure says when, where and why.
+fn full_chain(
+    model: &Model,
+    params: &RunParams,
+    t: f64,
+    theta: f64,
+    theta_dot: f64,
+) -> Result<ChainState, HandwheelError> {
+    ChainState::new(model, params.grip_rad(), theta, theta_dot)
+        .map_err(|e| chain_error(t, theta, params.grip_deg, e))
+}
+
 fn chain_error(t: f64, theta: f64, grip_deg: f64, e: ChainFailure) -> HandwheelError {
     HandwheelError::numerical(
         t,
@@ -375,7 +385,6 @@ struct Stage<'a> {
     model: &'a Model,
     table: &'a mut Option<ChainTable>,
     command: &'a MuscleCommand,
-    grip_rad: f64,
     params: &'a RunParams,
 }
 
@@ -395,8 +404,7 @@ impl Stage<'_> {
                 .command
                 .theta_ddot_reduced(&r, theta_dot, dt, steer_torque_nm));
         }
-        let chain = ChainState::new(self.model, self.grip_rad, theta, theta_dot)
-            .map_err(|e| chain_error(t, theta, self.params.grip_deg, e))?;
+        let chain = full_chain(self.model, self.params, t, theta, theta_dot)?;
         let muscles: &MuscleSet = &self.model.muscles;
         Ok(self
             .command
