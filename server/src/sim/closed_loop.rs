@@ -23,7 +23,6 @@ use crate::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RAD};
 use crate::model::closed_chain::{ChainFailure, ChainKinematics, ChainState};
 use crate::model::muscle_geometry::MuscleGeometry;
 use crate::model::plant::{InternalPlant, Plant};
-use crate::model::MuscleSet;
 use crate::model::{Model, N_JOINTS, N_MUSCLES};
 use crate::HandwheelError;
 
@@ -405,10 +404,13 @@ impl Stage<'_> {
                 .theta_ddot_reduced(&r, theta_dot, dt, steer_torque_nm));
         }
         let chain = full_chain(self.model, self.params, t, theta, theta_dot)?;
-        let muscles: &MuscleSet = &self.model.muscles;
-        Ok(self
-            .command
-            .theta_ddot_full(muscles, self.params.elbow_wrap, &chain, dt, steer_torque_nm))
+        Ok(self.command.theta_ddot_full(
+            &self.model.muscles,
+            self.params.elbow_wrap,
+            &chain,
+            dt,
+            steer_torque_nm,
+        ))
     }
 }
 

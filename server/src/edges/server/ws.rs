@@ -58,10 +58,7 @@ fn parse_playback(v: Option<&serde_json::Value>) -> Result<Playback, ServerMessa
 }
 
 async fn send(ws: &mut futures_util::stream::SplitSink<WebSocket, Message>, msg: &ServerMessage) -> bool {
-    match serde_json::to_string(msg) {
-        Ok(text) => ws.send(Message::Text(text.into())).await.is_ok(),
-        Err(_) => false,
-    }
+    feed(ws, msg).await && ws.flush().await.is_ok()
 }
 
 /// Queue a message without flushing (see [`MAX_MESSAGES_PER_FLUSH`]).
