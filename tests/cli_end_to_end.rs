@@ -1,4 +1,4 @@
-//! End to end: the real `handwheel` binary writes the files of design.md, refuses bad
+//! End to end: the real `handwheel` binary writes the files of docs/design.md, refuses bad
 //! input naming the option and its range, and reports a numerical failure with its time
 //! while keeping the finite rows already computed.
 

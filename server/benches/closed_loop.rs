@@ -18,8 +18,8 @@ fn benches(c: &mut Criterion) {
         ("vehicle", "reaction"),
     ] {
         let patch = ParamsPatch {
-            plant: Some(plant.into()),
-            criterion: Some(criterion.into()),
+            plant: Some(plant.parse().unwrap()),
+            criterion: Some(criterion.parse().unwrap()),
             ..Default::default()
         };
         let p = RunParams::from_patch(&m, &patch).unwrap();

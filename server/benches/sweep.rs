@@ -14,7 +14,7 @@ fn benches(c: &mut Criterion) {
     for plant in ["vehicle", "internal"] {
         let spec = SweepSpec {
             base: ParamsPatch {
-                plant: Some(plant.into()),
+                plant: Some(plant.parse().unwrap()),
                 ..Default::default()
             },
             axes: vec![SweepAxis::parse("grip_deg=60:90:32").unwrap()],

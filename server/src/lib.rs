@@ -14,6 +14,7 @@
 //! Units are SI everywhere inside; degrees and millimetres appear only in the asset
 //! files and at the command line, converted once.
 
+pub mod choice;
 pub mod control;
 pub mod edges;
 pub mod error;

@@ -7,7 +7,7 @@
 use handwheel::control::{Mpc, MpcConfig};
 use handwheel::model::plant::{InternalPlant, Plant};
 use handwheel::model::Model;
-use handwheel::sim::{run, Manoeuvre, ParamsPatch, RunOutput, RunParams, Scenario};
+use handwheel::sim::{run, Manoeuvre, ParamsPatch, PlantKind, RunOutput, RunParams, Scenario};
 
 fn model() -> Model {
     Model::paper().expect("the embedded model data parse")
@@ -15,7 +15,7 @@ fn model() -> Model {
 
 /// A run on the internal plant (the driver model alone) unless the patch names a plant.
 fn run_with(m: &Model, mut patch: ParamsPatch) -> RunOutput {
-    patch.plant.get_or_insert_with(|| "internal".into());
+    patch.plant.get_or_insert(PlantKind::Internal);
     let p = RunParams::from_patch(m, &patch).unwrap();
     let out = run(m, &p).unwrap();
     assert!(out.failure.is_none(), "{:?}", out.failure);
@@ -57,7 +57,7 @@ fn the_muscle_driven_arm_follows_the_planned_path() {
         let out = run_with(
             &m,
             ParamsPatch {
-                scenario: Some(scenario.into()),
+                scenario: Some(scenario.parse().unwrap()),
                 ..Default::default()
             },
         );
@@ -88,7 +88,7 @@ fn the_muscle_driven_arm_follows_the_planned_path() {
             max_wheel_gap < 1f64.to_radians(),
             "{scenario}: wheel lags its command by {max_wheel_gap} rad"
         );
-        // model-notes: the default manoeuvres stay inside the +-40 deg the paper studies.
+        // docs/model-notes.md: the default manoeuvres stay inside the +-40 deg the paper studies.
         assert!(out.summary.max_abs_theta_sw_deg < 40.0);
         assert!(out.summary.rms_lateral_error_m < 0.15);
     }
@@ -102,7 +102,7 @@ fn wrist_reaction_criterion_trades_wrist_force_for_joint_torque() {
     let reaction = run_with(
         &m,
         ParamsPatch {
-            criterion: Some("reaction".into()),
+            criterion: Some("reaction".parse().unwrap()),
             ..Default::default()
         },
     )
@@ -110,7 +110,7 @@ fn wrist_reaction_criterion_trades_wrist_force_for_joint_torque() {
     let torque = run_with(
         &m,
         ParamsPatch {
-            criterion: Some("torque".into()),
+            criterion: Some("torque".parse().unwrap()),
             ..Default::default()
         },
     )
@@ -173,7 +173,7 @@ fn sinusoidal_task_runs_at_several_grips() {
         let out = run_with(
             &m,
             ParamsPatch {
-                scenario: Some("sine".into()),
+                scenario: Some("sine".parse().unwrap()),
                 grip_deg: Some(grip),
                 ..Default::default()
             },
@@ -208,7 +208,7 @@ fn an_unreachable_grip_is_a_reported_failure_that_keeps_the_finite_records() {
     assert!(out.records.len() < out.summary.steps + 1);
 }
 
-/// model-notes: with Table 1's straight lines the elbow has almost no extensor over the
+/// docs/model-notes.md: with Table 1's straight lines the elbow has almost no extensor over the
 /// steering range (the triceps turn flexor), so the lane change needs reserves at the
 /// elbow; the optional elbow wrap gives the triceps their extensor moment arm back.
 #[test]

@@ -110,16 +110,16 @@ fn active_set_equals_clarabel_on_every_frame_of_the_paper_cases() {
     let cases = [
         ParamsPatch::default(),
         ParamsPatch {
-            criterion: Some("torque".into()),
+            criterion: Some("torque".parse().unwrap()),
             ..Default::default()
         },
         ParamsPatch {
-            scenario: Some("sine".into()),
+            scenario: Some("sine".parse().unwrap()),
             grip_deg: Some(60.0),
             ..Default::default()
         },
         ParamsPatch {
-            plant: Some("internal".into()),
+            plant: Some("internal".parse().unwrap()),
             elbow_wrap: Some(true),
             ..Default::default()
         },

@@ -79,7 +79,7 @@ fn the_default_step_is_within_tolerance_of_the_converged_solution() {
         let p = params(
             &m,
             ParamsPatch {
-                plant: Some(plant.into()),
+                plant: Some(plant.parse().unwrap()),
                 ..Default::default()
             },
         );

@@ -1,7 +1,7 @@
 //! Muscle geometry: moment arms equal minus the length derivatives (central
 //! differences), do virtual work (T = R f equals the joint torques of the muscles'
 //! forces applied at their attachment points), and the sign table over the steering
-//! range shows what model-notes warns of.
+//! range shows what docs/model-notes.md warns of.
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
 
@@ -124,7 +124,7 @@ fn virtual_work_wrapped_paths() {
     }
 }
 
-/// model-notes: with the straight lines of Table 1, the triceps heads become elbow
+/// docs/model-notes.md: with the straight lines of Table 1, the triceps heads become elbow
 /// flexors inside the steering range; the elbow wrap keeps them extensors. The table
 /// printed here is the sign of every moment arm over +-40 deg of wheel angle.
 #[test]

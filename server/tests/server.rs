@@ -3,62 +3,19 @@
 
 #![cfg(feature = "server")]
 
-use std::path::PathBuf;
+mod live_server;
+
+use live_server::{http, next, send, start, ws, Ws};
+
 use std::sync::Arc;
 
-use futures_util::{SinkExt, StreamExt};
+use futures_util::SinkExt;
 use handwheel::edges::protocol::{self, Frame, ServerMessage};
 use handwheel::edges::recording::read_recording;
-use handwheel::edges::server::{router, AppState};
 use handwheel::model::Model;
 use handwheel::sim::{run, ParamsPatch, RunParams};
 use serde_json::{json, Value};
-use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio_tungstenite::tungstenite::Message;
-
-struct Server {
-    addr: std::net::SocketAddr,
-    dir: PathBuf,
-    model: Model,
-}
-
-async fn start(tag: &str) -> Server {
-    let dir = std::env::temp_dir().join(format!("handwheel-server-{}-{tag}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let model = Model::paper().unwrap();
-    let state = Arc::new(AppState::new(model.clone(), dir.clone()));
-    let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
-    let addr = listener.local_addr().unwrap();
-    tokio::spawn(async move { axum::serve(listener, router(state)).await.unwrap() });
-    Server { addr, dir, model }
-}
-
-type Ws = tokio_tungstenite::WebSocketStream<tokio_tungstenite::MaybeTlsStream<tokio::net::TcpStream>>;
-
-async fn ws(server: &Server) -> Ws {
-    let (ws, _) = tokio_tungstenite::connect_async(format!("ws://{}/ws", server.addr))
-        .await
-        .unwrap();
-    ws
-}
-
-async fn send(ws: &mut Ws, v: Value) {
-    ws.send(Message::Text(v.to_string().into())).await.unwrap();
-}
-
-async fn next(ws: &mut Ws) -> ServerMessage {
-    loop {
-        let msg = tokio::time::timeout(std::time::Duration::from_secs(120), ws.next())
-            .await
-            .expect("a message within 120 s")
-            .expect("the connection stays open")
-            .unwrap();
-        if let Message::Text(t) = msg {
-            return serde_json::from_str(&t).unwrap();
-        }
-    }
-}
 
 /// Meta, frames, done (or the first error).
 async fn collect(ws: &mut Ws) -> (Vec<Frame>, Option<String>, Option<ServerMessage>) {
@@ -70,39 +27,6 @@ async fn collect(ws: &mut Ws) -> (Vec<Frame>, Option<String>, Option<ServerMessa
             ServerMessage::Done { recording, .. } => return (frames, Some(recording), None),
             e @ ServerMessage::Error { .. } => return (frames, None, Some(e)),
         }
-    }
-}
-
-/// HTTP/1.1 request; returns (status, body).
-async fn http(server: &Server, method: &str, path: &str, body: &str) -> (u16, Vec<u8>) {
-    let mut s = tokio::net::TcpStream::connect(server.addr).await.unwrap();
-    let req = format!(
-        "{method} {path} HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n{body}",
-        body.len()
-    );
-    s.write_all(req.as_bytes()).await.unwrap();
-    let mut buf = Vec::new();
-    s.read_to_end(&mut buf).await.unwrap();
-    let split = buf.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
-    let head = String::from_utf8_lossy(&buf[..split]).to_string();
-    let status = head.split_whitespace().nth(1).unwrap().parse().unwrap();
-    let mut body = buf[split + 4..].to_vec();
-    if head.to_lowercase().contains("transfer-encoding: chunked") {
-        body = dechunk(&body);
-    }
-    (status, body)
-}
-
-fn dechunk(mut b: &[u8]) -> Vec<u8> {
-    let mut out = Vec::new();
-    loop {
-        let line = b.windows(2).position(|w| w == b"\r\n").unwrap();
-        let n = usize::from_str_radix(std::str::from_utf8(&b[..line]).unwrap().trim(), 16).unwrap();
-        if n == 0 {
-            return out;
-        }
-        out.extend_from_slice(&b[line + 2..line + 2 + n]);
-        b = &b[line + 4 + n..];
     }
 }
 
@@ -391,17 +315,13 @@ async fn http_endpoints() {
     let (s, body) = http(&server, "GET", "/api/params", "").await;
     assert_eq!(s, 200);
     let p: Value = serde_json::from_slice(&body).unwrap();
-    for spec in handwheel::sim::PARAM_SPECS {
-        let entry = p["numeric"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|e| e["name"] == spec.name)
-            .unwrap();
-        assert_eq!(entry["unit"], spec.unit);
-        assert_eq!(entry["min"], spec.min);
-        assert!(entry["default"].is_number());
-    }
+    // Every entry against the table: tests/params_round_trip.rs.
+    assert_eq!(
+        p["numeric"].as_array().unwrap().len()
+            + p["choices"].as_array().unwrap().len()
+            + p["booleans"].as_array().unwrap().len(),
+        handwheel::sim::PARAMS.len()
+    );
     let (s, body) = http(
         &server,
         "POST",

@@ -9,7 +9,7 @@ fn run_plant(m: &Model, plant: &str) -> RunOutput {
     let p = RunParams::from_patch(
         m,
         &ParamsPatch {
-            plant: Some(plant.into()),
+            plant: Some(plant.parse().unwrap()),
             ..Default::default()
         },
     )

@@ -1,7 +1,6 @@
 //! A recording (`.rrd`) as the viewer's scene: the handwheel library reads the run's
 //! parameters and signal rows (`edges::recording::read_recording`) and rebuilds the
-//! protocol's `Meta` and `Frame`s exactly as a replay does; they pass through the same JSON
-//! the page receives, so both builds parse one format.
+//! protocol's `Meta` and `Frame`s exactly as a replay does: the types the page receives.
 
 use std::path::Path;
 
@@ -29,20 +28,11 @@ pub fn load(path: &Path) -> Result<(SceneMeta, Vec<SceneFrame>), ViewerError> {
             format!("{}: no frames", path.display()),
         ));
     }
-    let to_json = |v: serde_json::Result<String>| v.map_err(|e| ViewerError::Io(e.to_string()));
-    let meta_json = to_json(serde_json::to_string(&meta(&model, &run.params, run.rows.len())))?;
-    let scene_meta = SceneMeta::from_json(&meta_json)?;
+    let meta = meta(&model, &run.params, run.rows.len());
     let frames = run
         .rows
         .iter()
-        .map(|row| {
-            let json = to_json(serde_json::to_string(&frame_from_signals(
-                &model,
-                &run.params,
-                row,
-            )))?;
-            SceneFrame::from_json(&json)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok((scene_meta, frames))
+        .map(|row| frame_from_signals(&model, &run.params, row))
+        .collect();
+    Ok((meta, frames))
 }

@@ -1,16 +1,16 @@
-//! The WGSL of every renderer, in `viewer/shaders/`, compiled into both builds. WGSL has
+//! The WGSL of every renderer, in the top-level `shaders/`, compiled into both builds. WGSL has
 //! no include: each shader is `common.wgsl` followed by its own file.
 
 /// (name, full source) of every shader, as the renderers create them.
 pub const ALL: [(&str, &str); 2] = [("mesh", MESH), ("legend", LEGEND)];
 
 pub const MESH: &str = concat!(
-    include_str!("../shaders/common.wgsl"),
-    include_str!("../shaders/mesh.wgsl")
+    include_str!("../../shaders/common.wgsl"),
+    include_str!("../../shaders/mesh.wgsl")
 );
 pub const LEGEND: &str = concat!(
-    include_str!("../shaders/common.wgsl"),
-    include_str!("../shaders/legend.wgsl")
+    include_str!("../../shaders/common.wgsl"),
+    include_str!("../../shaders/legend.wgsl")
 );
 
 /// A shader module from one of [`ALL`].

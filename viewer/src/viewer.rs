@@ -8,7 +8,7 @@ use crate::renderer::mesh::{MeshRenderer, MAX_VIEWS};
 use crate::renderer::RenderContext;
 use crate::scene::camera::{chase, Orbit};
 use crate::scene::colormap::srgb_to_linear;
-use crate::scene::input::{SceneFrame, SceneMeta};
+use crate::scene::input::{check_frame, SceneFrame, SceneMeta};
 use crate::scene::instances::InstanceList;
 use crate::scene::{arm, road};
 use crate::ViewerError;
@@ -111,7 +111,7 @@ impl Viewer {
     /// Append a frame (kept for scrubbing); the last frame is shown unless a frame was
     /// chosen with [`Viewer::show`].
     pub fn push_frame(&mut self, frame: SceneFrame) -> Result<usize, ViewerError> {
-        frame.check()?;
+        check_frame(&frame)?;
         if let Some(meta) = &self.meta {
             if frame.muscle_paths.len() != meta.muscle_names.len() {
                 return Err(ViewerError::invalid(

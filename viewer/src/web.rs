@@ -6,7 +6,7 @@
 use wasm_bindgen::prelude::*;
 
 use crate::renderer::{RenderContext, TargetSpec};
-use crate::scene::input::{SceneFrame, SceneMeta};
+use crate::scene::input::{FromMessage, SceneFrame, SceneMeta};
 use crate::viewer::Viewer;
 use crate::ViewerError;
 

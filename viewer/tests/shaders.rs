@@ -1,12 +1,13 @@
-//! Every WGSL file in `viewer/shaders/` is used by a renderer, and every shader as the
-//! renderers build it (common.wgsl + its own file) parses and validates with naga, and
-//! translates to GLSL ES 3.00, what the WebGL2 path runs.
+//! Every WGSL file in the top-level `shaders/` is used by a renderer
+//! (`viewer/src/renderer/NAME.rs`), and every shader as the renderers build it, common.wgsl
+//! followed by its own file, parses and validates with naga, and translates to GLSL ES
+//! 3.00, what the WebGL2 path runs.
 
 use handwheel_viewer::shaders::ALL;
 
 #[test]
 fn every_shader_file_belongs_to_a_renderer() {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/shaders");
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../shaders");
     let mut files: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().to_string())

@@ -55,15 +55,16 @@ impl ForceSharingConfig {
     }
 }
 
-/// Which solver shares the forces. Both solve the same problems (the refining second
-/// solve included); `tests/sharing.rs` holds them to the same answer.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum SharingSolver {
-    /// The specialised active-set solver ([`super::active_set`]), warm-started from the
-    /// previous solve; falls back to clarabel if it ever runs out of iterations.
-    ActiveSet,
-    /// clarabel's interior-point method: the reference.
-    Clarabel,
+crate::choice_enum! {
+    /// Which solver shares the forces. Both solve the same problems (the refining second
+    /// solve included); `tests/sharing.rs` holds them to the same answer.
+    pub enum SharingSolver {
+        /// The specialised active-set solver ([`super::active_set`]), warm-started from the
+        /// previous solve; falls back to clarabel if it ever runs out of iterations.
+        ActiveSet = "active-set",
+        /// clarabel's interior-point method: the reference.
+        Clarabel = "clarabel",
+    }
 }
 
 pub struct ForceSharing {

@@ -14,8 +14,6 @@
 //! Both `thetadd(T)` and the wrist reaction `F(T)` are affine in T
 //! ([`crate::model::closed_chain`]), so the problem is a 3-variable QP.
 
-use serde::{Deserialize, Serialize};
-
 use super::box_qp::solve_box_qp3;
 use super::force_sharing::SharingSolver;
 use super::qp::{DenseQp, QpFailure};
@@ -23,30 +21,13 @@ use crate::math::{Mat3, Vec3};
 use crate::model::closed_chain::ChainState;
 use crate::model::{Model, N_JOINTS};
 
-/// The effort index of Eq. 3.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Criterion {
-    /// Eq. 4: the wrist reaction force squared.
-    Reaction,
-    /// Eq. 5: the joint torques squared.
-    Torque,
-}
-
-impl Criterion {
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "reaction" => Some(Self::Reaction),
-            "torque" => Some(Self::Torque),
-            _ => None,
-        }
-    }
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Reaction => "reaction",
-            Self::Torque => "torque",
-        }
+crate::choice_enum! {
+    /// The effort index of Eq. 3.
+    pub enum Criterion {
+        /// Eq. 4: the wrist reaction force squared.
+        Reaction = "reaction",
+        /// Eq. 5: the joint torques squared.
+        Torque = "torque",
     }
 }
 

@@ -1,15 +1,19 @@
-//! The `handwheel` command line (design.md). Bad option values name the option and the
+//! The `handwheel` command line (docs/design.md). Each subcommand is its own function
+//! returning `Result`; the exit code is chosen in one place, [`main_with`]. Bad option values name the option and the
 //! allowed range and exit with status 2 before anything runs; a numerical failure keeps
 //! what was computed up to it, says when and why, and exits with status 1.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Parser, Subcommand};
 
+use crate::control::SharingSolver;
 use crate::edges::run_files::write_run;
 use crate::model::Model;
-use crate::sim::{run, ParamsPatch, RunOutput, RunParams};
+pub use crate::sim::params::RunOptions;
+use crate::sim::params::{params_json, ParamSpec};
+use crate::sim::{run, ParamsPatch, PlantKind, RunOutput, RunParams};
 use crate::HandwheelError;
 
 #[derive(Debug, Parser)]
@@ -57,8 +61,8 @@ pub enum Command {
         #[arg(long, default_value = "report")]
         out: PathBuf,
         /// Plant: vehicle (the high-fidelity car, default) or internal.
-        #[arg(long, default_value = "vehicle")]
-        plant: String,
+        #[arg(long, value_enum, default_value_t = PlantKind::Vehicle)]
+        plant: PlantKind,
     },
     /// Many runs on every core: a grid (--vary, repeated) or a list (--list FILE.json) of
     /// parameter sets on top of RUN OPTIONS; one CSV row of summary figures per run.
@@ -83,8 +87,8 @@ pub enum Command {
         #[arg(long)]
         elbow_wrap: bool,
         /// active-set (default) or clarabel.
-        #[arg(long, default_value = "active-set")]
-        solver: String,
+        #[arg(long, value_enum, default_value_t = SharingSolver::ActiveSet)]
+        solver: SharingSolver,
         /// The joint torques, relative to DIR (OpenSim's ID: opensim_id/inverse_dynamics.sto).
         #[arg(long, default_value = "joint_torques.sto")]
         torques: String,
@@ -144,76 +148,57 @@ pub enum SweepAction {
     },
 }
 
-/// RUN OPTIONS of design.md. Units as printed; converted to SI once.
-#[derive(Debug, Clone, Default, Args)]
-pub struct RunOptions {
-    /// Scenario: lane-change or sine.
-    #[arg(long)]
-    pub scenario: Option<String>,
-    /// Plant: internal (the Appendix-B bicycle car with the wheel of Eq. 2).
-    #[arg(long)]
-    pub plant: Option<String>,
-    /// Forward speed (m/s).
-    #[arg(long)]
-    pub speed: Option<f64>,
-    /// Simulated time (s).
-    #[arg(long)]
-    pub duration: Option<f64>,
-    /// Grip angle on the rim from 12 o'clock, clockwise as the driver sees it (deg).
-    #[arg(long = "grip-deg")]
-    pub grip_deg: Option<f64>,
-    /// Effort index of torque sharing: reaction (Eq. 4) or torque (Eq. 5).
-    #[arg(long)]
-    pub criterion: Option<String>,
-    /// MPC weight on lateral error (Eq. 1).
-    #[arg(long)]
-    pub q: Option<f64>,
-    /// MPC weight on wheel angle (Eq. 1).
-    #[arg(long)]
-    pub r: Option<f64>,
-    /// Torque-sharing weight on tracking (Eq. 3).
-    #[arg(long)]
-    pub w1: Option<f64>,
-    /// Torque-sharing weight on effort (Eq. 3).
-    #[arg(long)]
-    pub w2: Option<f64>,
-    /// Stretch-reflex stiffness (N/mm).
-    #[arg(long)]
-    pub kp: Option<f64>,
-    /// Stretch-reflex damping (N s/mm).
-    #[arg(long)]
-    pub kd: Option<f64>,
-    /// MPC moves applied before re-solving (1 or 2).
-    #[arg(long = "mpc-apply-moves")]
-    pub mpc_apply_moves: Option<usize>,
-    /// Wrap the triceps heads and anconeus over an elbow cylinder (off: straight lines, as the paper).
-    #[arg(long = "elbow-wrap")]
-    pub elbow_wrap: Option<bool>,
-    /// A JSON object with any of the parameters above (snake_case names, e.g. "speed_m_s");
-    /// options given on the command line override it.
-    #[arg(long)]
-    pub params: Option<PathBuf>,
+/// Why a command stopped, and so its exit status: bad input (2, before anything ran) or a
+/// failure once it had started (1).
+#[derive(Debug)]
+pub enum CliError {
+    /// A bad option, parameter or input file: exit status 2.
+    BadInput(HandwheelError),
+    /// A numerical failure, or a file that could not be written: exit status 1.
+    Failed(HandwheelError),
 }
 
-/// The command-line option that sets a parameter, for error messages.
-pub fn option_for_field(field: &str) -> &str {
-    match field {
-        "speed_m_s" => "--speed",
-        "duration_s" => "--duration",
-        "grip_deg" => "--grip-deg",
-        "scenario" => "--scenario",
-        "plant" => "--plant",
-        "criterion" => "--criterion",
-        "q" => "--q",
-        "r" => "--r",
-        "w1" => "--w1",
-        "w2" => "--w2",
-        "kp" => "--kp",
-        "kd" => "--kd",
-        "mpc_apply_moves" => "--mpc-apply-moves",
-        "elbow_wrap" => "--elbow-wrap",
-        "params" => "--params",
-        other => other,
+impl CliError {
+    fn code(&self) -> u8 {
+        match self {
+            CliError::BadInput(_) => 2,
+            CliError::Failed(_) => 1,
+        }
+    }
+
+    fn error(&self) -> &HandwheelError {
+        match self {
+            CliError::BadInput(e) | CliError::Failed(e) => e,
+        }
+    }
+}
+
+/// `?` on a step that can only fail on its input.
+fn bad(e: HandwheelError) -> CliError {
+    CliError::BadInput(e)
+}
+
+/// `?` on a step that fails after the input was accepted.
+fn failed(e: HandwheelError) -> CliError {
+    CliError::Failed(e)
+}
+
+/// Bad input, the rest a failure: for steps that can fail either way.
+fn by_kind(e: HandwheelError) -> CliError {
+    match e {
+        HandwheelError::InvalidParameter { .. } => CliError::BadInput(e),
+        other => CliError::Failed(other),
+    }
+}
+
+type CliResult = Result<(), CliError>;
+
+/// The command-line option that sets a field, for error messages.
+pub fn option_for_field(field: &str) -> String {
+    match ParamSpec::find(field) {
+        Some(spec) => format!("--{}", spec.flag),
+        None if field == "params" => "--params".into(),
+        None => field.to_string(),
     }
 }
 
@@ -225,49 +210,22 @@ impl RunOptions {
 
     /// What the --params file and the options set (nothing else).
     pub fn to_patch(&self) -> Result<ParamsPatch, HandwheelError> {
-        let mut patch = match &self.params {
+        let file = match &self.params {
             Some(path) => {
-                let text = std::fs::read_to_string(path).map_err(|e| {
-                    HandwheelError::invalid("params", format!("cannot read {}: {e}", path.display()))
-                })?;
-                serde_json::from_str::<ParamsPatch>(&text)
-                    .map_err(|e| HandwheelError::invalid("params", format!("{}: {e}", path.display())))?
+                let in_file =
+                    |m: String| HandwheelError::invalid("params", format!("{}: {m}", path.display()));
+                let text = std::fs::read_to_string(path).map_err(|e| in_file(format!("cannot read: {e}")))?;
+                let value: serde_json::Value =
+                    serde_json::from_str(&text).map_err(|e| in_file(e.to_string()))?;
+                ParamsPatch::from_json(&value).map_err(|e| in_file(e.to_string()))?
             }
             None => ParamsPatch::default(),
         };
-        let over = |dst: &mut Option<f64>, src: Option<f64>| {
-            if src.is_some() {
-                *dst = src;
-            }
-        };
-        if self.scenario.is_some() {
-            patch.scenario = self.scenario.clone();
-        }
-        if self.plant.is_some() {
-            patch.plant = self.plant.clone();
-        }
-        if self.criterion.is_some() {
-            patch.criterion = self.criterion.clone();
-        }
-        over(&mut patch.speed_m_s, self.speed);
-        over(&mut patch.duration_s, self.duration);
-        over(&mut patch.grip_deg, self.grip_deg);
-        over(&mut patch.q, self.q);
-        over(&mut patch.r, self.r);
-        over(&mut patch.w1, self.w1);
-        over(&mut patch.w2, self.w2);
-        over(&mut patch.kp, self.kp);
-        over(&mut patch.kd, self.kd);
-        if self.mpc_apply_moves.is_some() {
-            patch.mpc_apply_moves = self.mpc_apply_moves;
-        }
-        if self.elbow_wrap.is_some() {
-            patch.elbow_wrap = self.elbow_wrap;
-        }
-        Ok(patch)
+        Ok(file.overlay(&self.options_patch()))
     }
 }
 
+/// Print an error as the command line does: the option that was wrong, then why.
 pub fn report_error(e: &HandwheelError) {
     match e {
         HandwheelError::InvalidParameter { field, message } => {
@@ -283,6 +241,7 @@ pub fn write_rrd(model: &Model, output: &RunOutput, out: &Path) -> Result<(), Ha
     crate::edges::recording::write_run(model, output, out, "run.rrd").map(|_| ())
 }
 
+/// Without the recording feature there is no `.rrd` to write.
 #[cfg(not(feature = "recording"))]
 pub fn write_rrd(_: &Model, _: &RunOutput, _: &Path) -> Result<(), HandwheelError> {
     Err(HandwheelError::invalid(
@@ -291,266 +250,217 @@ pub fn write_rrd(_: &Model, _: &RunOutput, _: &Path) -> Result<(), HandwheelErro
     ))
 }
 
-/// Parse the RUN OPTIONS and run; a bad option or a run that cannot start is reported and
-/// gives exit status 2.
-fn run_options(model: &Model, options: &RunOptions) -> Result<RunOutput, ExitCode> {
-    let report = |e: HandwheelError| {
-        report_error(&e);
-        ExitCode::from(2)
-    };
-    let params = options.to_params(model).map_err(report)?;
-    run(model, &params).map_err(report)
+/// Run the parameters of RUN OPTIONS; a bad option, or a run that cannot start, is bad
+/// input.
+fn run_options(model: &Model, options: &RunOptions) -> Result<RunOutput, CliError> {
+    let params = options.to_params(model).map_err(bad)?;
+    run(model, &params).map_err(bad)
 }
 
-pub fn main_with(cli: Cli) -> ExitCode {
-    let model = match Model::paper() {
-        Ok(m) => m,
-        Err(e) => {
-            report_error(&e);
-            return ExitCode::from(1);
-        }
-    };
-    match cli.command {
-        Command::Params => {
-            let defaults = RunParams::defaults(&model);
-            let specs: Vec<_> = crate::sim::PARAM_SPECS
-                .iter()
-                .map(|s| {
-                    serde_json::json!({
-                        "name": s.name, "unit": s.unit, "min": s.min, "max": s.max,
-                        "default": defaults.numeric(s.name), "description": s.description,
-                    })
-                })
-                .collect();
-            println!("{}", serde_json::to_string_pretty(&specs).expect("plain JSON"));
-            ExitCode::SUCCESS
-        }
-        Command::Suspension => {
-            println!("{}", crate::edges::tables::suspension_curves_table(&model));
-            ExitCode::SUCCESS
-        }
-        Command::Identify { speed, json } => match crate::sim::identify::identify(&model, speed) {
-            Ok(id) => {
-                if json {
-                    println!("{}", serde_json::to_string_pretty(&id).expect("plain JSON"));
-                } else {
-                    println!(
-                        "bicycle model identified from the high-fidelity car at {:.1} m/s",
-                        id.speed_m_s
-                    );
-                    println!("  method: {}", id.method);
-                    println!("                      identified    Table 4");
-                    println!(
-                        "  Cf (N/rad, per tyre) {:>10.0} {:>10.0}",
-                        id.cf_n_per_rad, id.table4_cf_n_per_rad
-                    );
-                    println!(
-                        "  Cr (N/rad, per tyre) {:>10.0} {:>10.0}",
-                        id.cr_n_per_rad, id.table4_cr_n_per_rad
-                    );
-                    println!(
-                        "  default lane change, rms lateral error against the car: {:.3} m (Table 4: {:.3} m)",
-                        id.lane_change_rms_error_m, id.lane_change_rms_error_table4_m
-                    );
-                }
-                ExitCode::SUCCESS
-            }
-            Err(e) => {
-                report_error(&e);
-                ExitCode::from(2)
-            }
-        },
-        Command::MomentArms { grip_deg, elbow_wrap } => {
-            let grip = match grip_deg {
-                Some(g) => match RunParams::from_patch(
-                    &model,
-                    &ParamsPatch {
-                        grip_deg: Some(g),
-                        ..Default::default()
-                    },
-                ) {
-                    Ok(p) => p.grip_rad(),
-                    Err(e) => {
-                        report_error(&e);
-                        return ExitCode::from(2);
-                    }
-                },
-                None => model.wheel.grip_rad,
+/// A run that stopped early has written what it had; its failure is the command's.
+fn finish(output: &RunOutput) -> CliResult {
+    match &output.failure {
+        Some(f) => Err(CliError::Failed(f.clone())),
+        None => Ok(()),
+    }
+}
+
+fn params_command(model: &Model) -> CliResult {
+    let json = params_json(&RunParams::defaults(model), f64::INFINITY);
+    println!("{}", serde_json::to_string_pretty(&json).expect("plain JSON"));
+    Ok(())
+}
+
+fn identify_command(model: &Model, speed: f64, as_json: bool) -> CliResult {
+    let id = crate::sim::identify::identify(model, speed).map_err(bad)?;
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&id).expect("plain JSON"));
+        return Ok(());
+    }
+    println!(
+        "bicycle model identified from the high-fidelity car at {:.1} m/s",
+        id.speed_m_s
+    );
+    println!("  method: {}", id.method);
+    println!("                      identified    Table 4");
+    println!(
+        "  Cf (N/rad, per tyre) {:>10.0} {:>10.0}",
+        id.cf_n_per_rad, id.table4_cf_n_per_rad
+    );
+    println!(
+        "  Cr (N/rad, per tyre) {:>10.0} {:>10.0}",
+        id.cr_n_per_rad, id.table4_cr_n_per_rad
+    );
+    println!(
+        "  default lane change, rms lateral error against the car: {:.3} m (Table 4: {:.3} m)",
+        id.lane_change_rms_error_m, id.lane_change_rms_error_table4_m
+    );
+    Ok(())
+}
+
+fn moment_arms_command(model: &Model, grip_deg: Option<f64>, elbow_wrap: bool) -> CliResult {
+    let grip = match grip_deg {
+        Some(g) => {
+            let patch = ParamsPatch {
+                grip_deg: Some(g),
+                ..Default::default()
             };
-            match crate::edges::tables::moment_arm_sign_table(&model, grip, elbow_wrap, 40.0, 10.0) {
-                Ok(t) => {
-                    println!("{t}");
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    report_error(&e);
-                    ExitCode::from(1)
-                }
-            }
+            RunParams::from_patch(model, &patch).map_err(bad)?.grip_rad()
         }
+        None => model.wheel.grip_rad,
+    };
+    let table =
+        crate::edges::tables::moment_arm_sign_table(model, grip, elbow_wrap, 40.0, 10.0).map_err(failed)?;
+    println!("{table}");
+    Ok(())
+}
+
+#[cfg(feature = "server")]
+fn serve_command(addr: std::net::SocketAddr, recordings: PathBuf, viewer_dir: Option<PathBuf>) -> CliResult {
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .try_init();
+    let runtime = tokio::runtime::Runtime::new().map_err(|e| failed(HandwheelError::Io(e.to_string())))?;
+    runtime
+        .block_on(crate::edges::server::serve(addr, recordings, viewer_dir))
+        .map_err(failed)
+}
+
+#[cfg(feature = "report")]
+fn report_command(model: &Model, plant: PlantKind, out: &Path) -> CliResult {
+    let r = crate::edges::report::write_report(model, plant, out).map_err(failed)?;
+    for c in &r.claims {
+        println!(
+            "{:<5} {:<12} {}: {}",
+            if c.agrees { "yes" } else { "NO" },
+            c.figure,
+            c.id,
+            c.handwheel
+        );
+    }
+    println!(
+        "{} of {} claims agree -> {}",
+        r.agreeing,
+        r.claims.len(),
+        out.join("report.md").display()
+    );
+    Ok(())
+}
+
+fn static_optimization_command(
+    model: &Model,
+    dir: &Path,
+    elbow_wrap: bool,
+    solver: SharingSolver,
+    torques: &str,
+    forces_out: &str,
+) -> CliResult {
+    let t =
+        crate::edges::opensim::static_optimization::run(model, dir, torques, forces_out, elbow_wrap, solver)
+            .map_err(bad)?;
+    println!("{}", serde_json::to_string_pretty(&t).expect("plain JSON"));
+    Ok(())
+}
+
+fn export_opensim_command(model: &Model, options: &RunOptions, out: &Path) -> CliResult {
+    let output = run_options(model, options)?;
+    crate::edges::opensim::export(model, &output, out).map_err(failed)?;
+    println!(
+        "{} frames of {} / {} / {} written as OpenSim files -> {}",
+        output.records.len(),
+        output.summary.scenario,
+        output.summary.plant,
+        output.summary.criterion,
+        out.display()
+    );
+    finish(&output)
+}
+
+fn run_command(model: &Model, options: &RunOptions, out: &Path, rrd: bool) -> CliResult {
+    let output = run_options(model, options)?;
+    write_run(model, &output, out).map_err(failed)?;
+    if rrd {
+        write_rrd(model, &output, out).map_err(failed)?;
+    }
+    let s = &output.summary;
+    println!(
+        "{} / {} / {}: {} steps, rms lateral error {:.3} m, max wheel angle {:.1} deg, \
+         peak torques elbow {:.2} shoulder_z {:.2} shoulder_y {:.2} N m, peak wrist force {:.1} N, \
+         reserve frames {}, {:.0}x real time -> {}",
+        s.scenario,
+        s.plant,
+        s.criterion,
+        s.steps,
+        s.rms_lateral_error_m,
+        s.max_abs_theta_sw_deg,
+        s.peak_tau_nm.elbow,
+        s.peak_tau_nm.shoulder_z,
+        s.peak_tau_nm.shoulder_y,
+        s.peak_wrist_force_n,
+        s.reserve_frames,
+        s.realtime_factor,
+        out.display()
+    );
+    finish(&output)
+}
+
+fn sweep_command(
+    model: &Model,
+    action: Option<SweepAction>,
+    args: &super::sweep_cli::SweepArgs,
+) -> CliResult {
+    let line = match action {
+        Some(SweepAction::Merge { files, out }) => super::sweep_cli::merge(&files, &out).map_err(bad)?,
+        None => super::sweep_cli::sweep(model, args).map_err(by_kind)?,
+    };
+    println!("{line}");
+    Ok(())
+}
+
+/// Run one command.
+fn dispatch(model: &Model, command: Command) -> CliResult {
+    match command {
+        Command::Params => params_command(model),
+        Command::Suspension => {
+            println!("{}", crate::edges::tables::suspension_curves_table(model));
+            Ok(())
+        }
+        Command::Identify { speed, json } => identify_command(model, speed, json),
+        Command::MomentArms { grip_deg, elbow_wrap } => moment_arms_command(model, grip_deg, elbow_wrap),
         #[cfg(feature = "server")]
         Command::Serve {
             addr,
             recordings,
             viewer_dir,
-        } => {
-            let _ = tracing_subscriber::fmt()
-                .with_env_filter(
-                    tracing_subscriber::EnvFilter::try_from_default_env()
-                        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
-                )
-                .try_init();
-            let runtime = match tokio::runtime::Runtime::new() {
-                Ok(r) => r,
-                Err(e) => {
-                    report_error(&HandwheelError::Io(e.to_string()));
-                    return ExitCode::from(1);
-                }
-            };
-            match runtime.block_on(crate::edges::server::serve(addr, recordings, viewer_dir)) {
-                Ok(()) => ExitCode::SUCCESS,
-                Err(e) => {
-                    report_error(&e);
-                    ExitCode::from(1)
-                }
-            }
-        }
+        } => serve_command(addr, recordings, viewer_dir),
         #[cfg(feature = "report")]
-        Command::Report { out, plant } => {
-            let Some(plant) = crate::sim::PlantKind::parse(&plant) else {
-                report_error(&HandwheelError::invalid(
-                    "plant",
-                    format!("`{plant}` is not a plant: vehicle or internal"),
-                ));
-                return ExitCode::from(2);
-            };
-            match crate::edges::report::write_report(&model, plant, &out) {
-                Ok(r) => {
-                    for c in &r.claims {
-                        println!(
-                            "{:<5} {:<12} {}: {}",
-                            if c.agrees { "yes" } else { "NO" },
-                            c.figure,
-                            c.id,
-                            c.handwheel
-                        );
-                    }
-                    println!(
-                        "{} of {} claims agree -> {}",
-                        r.agreeing,
-                        r.claims.len(),
-                        out.join("report.md").display()
-                    );
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    report_error(&e);
-                    ExitCode::from(1)
-                }
-            }
-        }
-        Command::Sweep { action, args } => match action {
-            Some(SweepAction::Merge { files, out }) => crate::edges::sweep_cli::merge(&files, &out),
-            None => crate::edges::sweep_cli::sweep(&model, &args),
-        },
+        Command::Report { out, plant } => report_command(model, plant, &out),
+        Command::Sweep { action, args } => sweep_command(model, action, &args),
         Command::StaticOptimization {
             dir,
             elbow_wrap,
             solver,
             torques,
             forces_out,
-        } => {
-            let solver = match solver.as_str() {
-                "active-set" => crate::control::SharingSolver::ActiveSet,
-                "clarabel" => crate::control::SharingSolver::Clarabel,
-                other => {
-                    report_error(&HandwheelError::invalid(
-                        "solver",
-                        format!("`{other}` is not one of: active-set, clarabel"),
-                    ));
-                    return ExitCode::from(2);
-                }
-            };
-            match crate::edges::opensim::static_optimization::run(
-                &model,
-                &dir,
-                &torques,
-                &forces_out,
-                elbow_wrap,
-                solver,
-            ) {
-                Ok(t) => {
-                    println!("{}", serde_json::to_string_pretty(&t).expect("plain JSON"));
-                    ExitCode::SUCCESS
-                }
-                Err(e) => {
-                    report_error(&e);
-                    ExitCode::from(2)
-                }
-            }
-        }
-        Command::ExportOpensim { options, out } => {
-            let output = match run_options(&model, &options) {
-                Ok(o) => o,
-                Err(code) => return code,
-            };
-            if let Err(e) = crate::edges::opensim::export(&model, &output, &out) {
-                report_error(&e);
-                return ExitCode::from(1);
-            }
-            println!(
-                "{} frames of {} / {} / {} written as OpenSim files -> {}",
-                output.records.len(),
-                output.summary.scenario,
-                output.summary.plant,
-                output.summary.criterion,
-                out.display()
-            );
-            if let Some(f) = &output.failure {
-                report_error(f);
-                return ExitCode::from(1);
-            }
-            ExitCode::SUCCESS
-        }
-        Command::Run { options, out, rrd } => {
-            let output = match run_options(&model, &options) {
-                Ok(o) => o,
-                Err(code) => return code,
-            };
-            if let Err(e) = write_run(&model, &output, &out) {
-                report_error(&e);
-                return ExitCode::from(1);
-            }
-            if rrd {
-                if let Err(e) = write_rrd(&model, &output, &out) {
-                    report_error(&e);
-                    return ExitCode::from(1);
-                }
-            }
-            let s = &output.summary;
-            println!(
-                "{} / {} / {}: {} steps, rms lateral error {:.3} m, max wheel angle {:.1} deg, \
-                 peak torques elbow {:.2} shoulder_z {:.2} shoulder_y {:.2} N m, peak wrist force {:.1} N, \
-                 reserve frames {}, {:.0}x real time -> {}",
-                s.scenario,
-                s.plant,
-                s.criterion,
-                s.steps,
-                s.rms_lateral_error_m,
-                s.max_abs_theta_sw_deg,
-                s.peak_tau_nm.elbow,
-                s.peak_tau_nm.shoulder_z,
-                s.peak_tau_nm.shoulder_y,
-                s.peak_wrist_force_n,
-                s.reserve_frames,
-                s.realtime_factor,
-                out.display()
-            );
-            if let Some(f) = &output.failure {
-                report_error(f);
-                return ExitCode::from(1);
-            }
-            ExitCode::SUCCESS
+        } => static_optimization_command(model, &dir, elbow_wrap, solver, &torques, &forces_out),
+        Command::ExportOpensim { options, out } => export_opensim_command(model, &options, &out),
+        Command::Run { options, out, rrd } => run_command(model, &options, &out, rrd),
+    }
+}
+
+/// Run the command line; the one place where an outcome becomes an exit status.
+pub fn main_with(cli: Cli) -> ExitCode {
+    let result = Model::paper()
+        .map_err(failed)
+        .and_then(|model| dispatch(&model, cli.command));
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            report_error(e.error());
+            ExitCode::from(e.code())
         }
     }
 }

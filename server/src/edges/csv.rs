@@ -1,4 +1,4 @@
-//! `timeseries.csv` (design.md): one row per 10 ms control interval, SI units (angles in
+//! `timeseries.csv` (docs/design.md): one row per 10 ms control interval, SI units (angles in
 //! rad), with exactly this header:
 //!
 //! `t, y_des, y, theta_sw_des, theta_sw, q_shoulder_z, q_shoulder_y, q_elbow, tau_elbow,

@@ -1,6 +1,6 @@
 //! The edges: files for people and other tools, and the command line.
 //!
-//! - [`csv`]: `timeseries.csv` (design.md: one row per 10 ms, exact header);
+//! - [`csv`]: `timeseries.csv` (docs/design.md: one row per 10 ms, exact header);
 //! - [`files`]: atomic writes (temporary name, then rename);
 //! - [`opensim`]: `export-opensim`, the run as OpenSim 4 model and data files;
 //! - [`protocol`]: the WebSocket messages shared with the viewer;

@@ -1,96 +1,16 @@
-//! The wire protocol between the sim server and the viewer (design.md: JSON text messages
-//! over `/ws`). Plain serde types with no heavy dependencies, so that the WASM viewer can
-//! use them with the library's network and recording features off.
-
-use serde::{Deserialize, Serialize};
+//! The wire protocol's messages (crate `handwheel-protocol`, docs/design.md: JSON text
+//! messages over `/ws`) built from the model and a run: [`meta`] once per run, a [`Frame`]
+//! from each record's signals.
 
 use crate::model::kinematics::ArmFrames;
 use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
 use crate::model::{Model, ELBOW, N_JOINTS, SHOULDER_Y, SHOULDER_Z};
-use crate::sim::{Manoeuvre, ParamsPatch, RunParams, StepRecord, Summary};
+use crate::sim::{Manoeuvre, RunParams, StepRecord, Summary};
 
-/// How fast frames are sent: at simulated time x `factor`, or as fast as possible.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase", tag = "mode")]
-pub enum Playback {
-    /// Real time times `factor` (1 = real time, 10 = ten times faster).
-    Paced { factor: f64 },
-    /// As fast as the simulation and the client allow.
-    #[default]
-    Max,
-}
+pub use handwheel_protocol::{colour, rim_basis, ClientMessage, Frame, Meta, Playback};
 
-/// Client to server.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
-pub enum ClientMessage {
-    Run {
-        #[serde(default)]
-        params: Box<ParamsPatch>,
-        #[serde(default)]
-        playback: Playback,
-    },
-    Replay {
-        recording: String,
-        #[serde(default)]
-        playback: Playback,
-    },
-    Stop,
-}
-
-/// Server to client.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "type", rename_all = "lowercase")]
-pub enum ServerMessage {
-    Meta(Box<Meta>),
-    Frame(Box<Frame>),
-    Done {
-        summary: Box<Summary>,
-        recording: String,
-    },
-    Error {
-        field: String,
-        message: String,
-    },
-}
-
-/// Once per run: what does not change from frame to frame.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Meta {
-    pub params: RunParams,
-    pub upper_arm_length_m: f64,
-    pub forearm_length_m: f64,
-    pub muscle_names: Vec<String>,
-    pub fmax_n: Vec<f64>,
-    pub wheel_radius_m: f64,
-    pub wheel_centre_m: [f64; 3],
-    pub wheel_axis: [f64; 3],
-    pub grip_rad: f64,
-    /// Lane width (m) and the desired path (x, y) along the road, every metre.
-    pub lane_width_m: f64,
-    pub desired_path: Vec<[f64; 2]>,
-    /// Names of `Frame::signals`, in order (the CSV's columns, then `car_x`, `car_yaw`).
-    pub signal_names: Vec<String>,
-    pub frame_interval_s: f64,
-    pub n_frames: usize,
-}
-
-/// One frame (every 10 ms of simulated time). Positions in the torso frame (m).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Frame {
-    pub t: f64,
-    pub shoulder: [f64; 3],
-    pub elbow: [f64; 3],
-    pub wrist: [f64; 3],
-    /// Each muscle's path: origin, wrap tangent points if any, insertion.
-    pub muscle_paths: Vec<Vec<[f64; 3]>>,
-    pub muscle_forces_n: Vec<f64>,
-    pub activations: Vec<f64>,
-    pub wheel_angle_rad: f64,
-    /// Car pose on the road: x, y (m), yaw (rad).
-    pub car: [f64; 3],
-    pub signals: Vec<f64>,
-}
+/// Server to client, with the run's [`Summary`].
+pub type ServerMessage = handwheel_protocol::ServerMessage<Summary>;
 
 /// Lane width drawn on the road (m): the lane change's offset.
 pub fn lane_width_m(model: &Model) -> f64 {
@@ -119,7 +39,7 @@ pub fn meta(model: &Model, params: &RunParams, n_frames: usize) -> Meta {
         .map(|x| [x as f64, manoeuvre.y_des(x as f64)])
         .collect();
     Meta {
-        params: *params,
+        params: params.to_json_map(),
         upper_arm_length_m: model.arm.upper_length_m(),
         forearm_length_m: model.arm.forearm_length_m(),
         muscle_names: model.muscles.names().iter().map(|s| s.to_string()).collect(),

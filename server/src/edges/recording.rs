@@ -1,4 +1,4 @@
-//! Rerun recordings (design.md): one `.rrd` per run, written with the `rerun` SDK under a
+//! Rerun recordings (docs/design.md): one `.rrd` per run, written with the `rerun` SDK under a
 //! temporary name and renamed when complete, and read back with the rerun crates for
 //! replay (no side file).
 //!
@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 
 use rerun::blueprint::{Blueprint, BlueprintActivation, Horizontal, Spatial3DView, TimeSeriesView, Vertical};
 
-use super::protocol::{Frame, Meta};
+use super::protocol::{rim_basis, Frame, Meta};
 use super::recording_columns::FrameColumns;
 use crate::sim::RunParams;
 use crate::HandwheelError;
@@ -28,17 +28,6 @@ pub const TIMELINE: &str = "sim_time";
 
 pub(crate) fn rr_err(e: impl std::fmt::Display) -> HandwheelError {
     HandwheelError::Io(format!("rerun: {e}"))
-}
-
-/// Viridis (matplotlib's perceptually uniform map) for activation 0..1: nine stops of the
-/// published table (`assets/colour/viridis_stops.in`, shared with the viewer), linear in
-/// between.
-pub fn viridis(x: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 9] = include!("../../../assets/colour/viridis_stops.in");
-    let s = x.clamp(0.0, 1.0) * 8.0;
-    let i = (s.floor() as usize).min(7);
-    let f = s - i as f64;
-    std::array::from_fn(|k| (STOPS[i][k] * (1.0 - f) + STOPS[i + 1][k] * f).round() as u8)
 }
 
 pub(crate) fn p32(p: &[f64; 3]) -> [f32; 3] {
@@ -126,7 +115,7 @@ impl RecordingWriter {
         // The wheel's rim (it turns about its own axis, so it is static).
         let c = m.wheel_centre_m;
         let axis = m.wheel_axis;
-        let (u, v) = rim_basis(&axis);
+        let (u, v) = rim_basis(axis);
         let rim: Vec<[f32; 3]> = (0..=64)
             .map(|k| {
                 let a = k as f64 / 64.0 * std::f64::consts::TAU;
@@ -197,23 +186,6 @@ pub fn write_run(
         ))?;
     }
     writer.finish_with_summary(&output.summary)
-}
-
-/// Two unit vectors spanning the wheel's plane: 12 o'clock at zero angle, then 9 o'clock
-/// (a positive wheel angle turns 12 o'clock toward 9).
-pub(crate) fn rim_basis(axis: &[f64; 3]) -> ([f64; 3], [f64; 3]) {
-    // 12 o'clock: the world's up (Z) projected onto the wheel's plane.
-    let along = axis[2];
-    let up = [-along * axis[0], -along * axis[1], 1.0 - along * axis[2]];
-    let n = (up[0] * up[0] + up[1] * up[1] + up[2] * up[2]).sqrt();
-    let up = [up[0] / n, up[1] / n, up[2] / n];
-    // 9 o'clock = axis x up (rotating 12 o'clock by +90 deg about the axis).
-    let left = [
-        axis[1] * up[2] - axis[2] * up[1],
-        axis[2] * up[0] - axis[0] * up[2],
-        axis[0] * up[1] - axis[1] * up[0],
-    ];
-    (up, left)
 }
 
 /// What a recording holds that a replay needs: the parameters and the signal rows.

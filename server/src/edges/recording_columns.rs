@@ -6,8 +6,10 @@
 
 use rerun::RecordingStream;
 
+use super::protocol::colour::viridis_rgb8 as viridis;
+use super::protocol::rim_basis;
 use super::protocol::{Frame, Meta};
-use super::recording::{p32, rim_basis, rr_err, viridis, TIMELINE};
+use super::recording::{p32, rr_err, TIMELINE};
 use crate::HandwheelError;
 
 /// The per-frame data of a run so far.
@@ -107,7 +109,7 @@ impl FrameColumns {
         // Spokes and the grip point turn with the wheel; u points to 12 o'clock at zero
         // wheel angle, v to 9 o'clock.
         let c = meta.wheel_centre_m;
-        let (u, v) = rim_basis(&meta.wheel_axis);
+        let (u, v) = rim_basis(meta.wheel_axis);
         let r = meta.wheel_radius_m;
         let point = |a: f64| {
             p32(&std::array::from_fn(|i| {

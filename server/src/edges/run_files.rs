@@ -1,5 +1,5 @@
 //! A run's files for people: `summary.json` (with `failure` when the run stopped early)
-//! and `timeseries.csv` (design.md), written atomically.
+//! and `timeseries.csv` (docs/design.md), written atomically.
 
 use std::path::Path;
 

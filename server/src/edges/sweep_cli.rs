@@ -3,11 +3,10 @@
 //! atomically, bad input refused before anything runs.
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::cli::{report_error, RunOptions};
+use super::cli::RunOptions;
 use super::files::write_atomic;
 use crate::model::Model;
 use crate::sim::sweep::{merge as merge_csv, run_points, to_csv, Shard, SweepAxis, SweepSpec};
@@ -135,51 +134,31 @@ fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> 
     ))
 }
 
-pub fn sweep(model: &Model, args: &SweepArgs) -> ExitCode {
-    match run_sweep(model, args) {
-        Ok(line) => {
-            println!("{line}");
-            ExitCode::SUCCESS
-        }
-        Err(e @ HandwheelError::InvalidParameter { .. }) => {
-            report_error(&e);
-            ExitCode::from(2)
-        }
-        Err(e) => {
-            report_error(&e);
-            ExitCode::from(1)
-        }
-    }
+/// `handwheel sweep`: the line to print, or why it could not run.
+pub fn sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> {
+    run_sweep(model, args)
 }
 
-pub fn merge(files: &[PathBuf], out: &Path) -> ExitCode {
-    let texts: Result<Vec<(String, String)>, HandwheelError> = files
+/// `handwheel sweep merge`: join the shards' files; the line to print (a gap below the
+/// last index is warned about on stderr).
+pub fn merge(files: &[PathBuf], out: &Path) -> Result<String, HandwheelError> {
+    let texts = files
         .iter()
         .map(|f| {
             std::fs::read_to_string(f)
                 .map(|t| (f.display().to_string(), t))
                 .map_err(|e| HandwheelError::invalid("merge", format!("cannot read {}: {e}", f.display())))
         })
-        .collect();
-    let result = texts.and_then(|t| merge_csv(&t)).and_then(|(text, missing)| {
-        write_atomic(out, text.as_bytes())?;
-        Ok((text.lines().count().saturating_sub(1), missing))
-    });
-    match result {
-        Ok((n, missing)) => {
-            println!("{n} runs -> {}", out.display());
-            if !missing.is_empty() {
-                eprintln!(
-                    "warning: {} runs missing below the last index (first: {:?})",
-                    missing.len(),
-                    &missing[..missing.len().min(10)]
-                );
-            }
-            ExitCode::SUCCESS
-        }
-        Err(e) => {
-            report_error(&e);
-            ExitCode::from(2)
-        }
+        .collect::<Result<Vec<(String, String)>, HandwheelError>>()?;
+    let (text, missing) = merge_csv(&texts)?;
+    write_atomic(out, text.as_bytes())?;
+    let n = text.lines().count().saturating_sub(1);
+    if !missing.is_empty() {
+        eprintln!(
+            "warning: {} runs missing below the last index (first: {:?})",
+            missing.len(),
+            &missing[..missing.len().min(10)]
+        );
     }
+    Ok(format!("{n} runs -> {}", out.display()))
 }

@@ -1,5 +1,5 @@
 //! Generated tables for people: the moment arm of every muscle about every coordinate
-//! over the steering range (model-notes: "tabulate every moment arm's sign over the poses
+//! over the steering range (docs/model-notes.md: "tabulate every moment arm's sign over the poses
 //! the steering range reaches"), and the suspension's kinematic curves.
 
 use std::fmt::Write;

@@ -1,5 +1,5 @@
 //! The linear single-track ("bicycle") model of Appendix B, Table 4, with the printed
-//! typos corrected (model-notes; Rajamani, Vehicle Dynamics and Control, ch. 2).
+//! typos corrected (docs/model-notes.md; Rajamani, Vehicle Dynamics and Control, ch. 2).
 //!
 //! States `x = [v, r, y, psi]` (lateral velocity, yaw rate, lateral position, yaw
 //! angle), input the steering-wheel angle (road-wheel angle = input / Gr), output y.

@@ -2,30 +2,15 @@
 //! lane change of Fig. 6 and the sinusoidal task of Fig. 11). Data in
 //! assets/model/manoeuvres.toml.
 
-use serde::{Deserialize, Serialize};
-
 use crate::model::assets::ManoeuvresFile;
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Scenario {
-    #[serde(rename = "lane-change")]
-    LaneChange,
-    #[serde(rename = "sine")]
-    Sine,
-}
-
-impl Scenario {
-    pub const ALL: [Scenario; 2] = [Scenario::LaneChange, Scenario::Sine];
-
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|c| c.as_str() == s)
-    }
-
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Scenario::LaneChange => "lane-change",
-            Scenario::Sine => "sine",
-        }
+crate::choice_enum! {
+    /// Which manoeuvre the driver follows.
+    pub enum Scenario {
+        /// The step-like lane change of Fig. 6.
+        LaneChange = "lane-change",
+        /// The sinusoidal task of Fig. 11.
+        Sine = "sine",
     }
 }
 

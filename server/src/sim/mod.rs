@@ -13,5 +13,5 @@ pub mod sweep;
 
 pub use closed_loop::{run, run_with_solver, RunOutput, Simulation};
 pub use manoeuvre::{Manoeuvre, Scenario};
-pub use params::{ParamSpec, ParamsPatch, PlantKind, RunParams, PARAM_SPECS};
+pub use params::{ParamSpec, ParamsPatch, PlantKind, RunParams, PARAMS};
 pub use record::{StepRecord, Summary};

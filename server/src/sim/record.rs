@@ -1,5 +1,5 @@
 //! What one control interval leaves behind (a row of the CSV, a frame of the stream), and
-//! the run's summary (design.md: summary.json).
+//! the run's summary (docs/design.md: summary.json).
 
 use serde::{Deserialize, Serialize};
 
@@ -85,7 +85,7 @@ pub struct PeakTorques {
     pub shoulder_y: f64,
 }
 
-/// design.md's summary.json, plus the co-contraction index.
+/// docs/design.md's summary.json, plus the co-contraction index.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     pub scenario: String,
@@ -105,6 +105,10 @@ pub struct Summary {
     /// Sum over time and joints of antagonist moments over that of agonist moments:
     /// 0 without co-contraction.
     pub co_contraction_index: f64,
+    /// Every run parameter's value, by name (the table's order): the run can be repeated
+    /// from its summary alone.
+    #[serde(default)]
+    pub params: serde_json::Map<String, serde_json::Value>,
 }
 
 impl Summary {
@@ -152,6 +156,7 @@ impl Summary {
                 .filter(|r| r.reserve_nm.iter().any(|t| t.abs() > reserve_threshold_nm))
                 .count(),
             co_contraction_index: if ago > 0.0 { anti / ago } else { 0.0 },
+            params: params.to_json_map(),
         }
     }
 }

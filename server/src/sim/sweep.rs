@@ -12,7 +12,7 @@ use rayon::prelude::*;
 use serde_json::{Map, Value};
 
 use super::closed_loop::run;
-use super::params::{ParamsPatch, RunParams};
+use super::params::{param_names, ParamSpec, ParamsPatch, RunParams};
 use super::record::Summary;
 use crate::model::Model;
 use crate::HandwheelError;
@@ -26,7 +26,8 @@ pub struct SweepAxis {
 
 impl SweepAxis {
     /// `NAME=V1,V2,...` or `NAME=START:STOP:COUNT` (COUNT evenly spaced numbers, ends
-    /// included). Values that parse as numbers or booleans are taken as such.
+    /// included). NAME is a run parameter's (the table, [`super::params::PARAMS`]), and
+    /// each value is read as that parameter's kind; a bad one is refused naming NAME.
     pub fn parse(text: &str) -> Result<Self, HandwheelError> {
         let (name, values) = text.split_once('=').ok_or_else(|| {
             HandwheelError::invalid(
@@ -35,8 +36,14 @@ impl SweepAxis {
             )
         })?;
         let name = name.trim().to_string();
+        if ParamSpec::find(&name).is_none() {
+            return Err(HandwheelError::invalid(
+                "vary",
+                format!("`{name}`: unknown parameter; one of: {}", param_names()),
+            ));
+        }
         let parts: Vec<&str> = values.split(':').collect();
-        let values = if parts.len() == 3 {
+        let texts: Vec<String> = if parts.len() == 3 {
             let num = |s: &str| {
                 s.trim()
                     .parse::<f64>()
@@ -59,24 +66,17 @@ impl SweepAxis {
                     } else {
                         a + (b - a) * i as f64 / (n - 1) as f64
                     };
-                    Value::from(x)
+                    x.to_string()
                 })
                 .collect()
         } else {
-            values
-                .split(',')
-                .map(|v| {
-                    let v = v.trim();
-                    if let Ok(x) = v.parse::<f64>() {
-                        Value::from(x)
-                    } else if let Ok(b) = v.parse::<bool>() {
-                        Value::from(b)
-                    } else {
-                        Value::from(v)
-                    }
-                })
-                .collect()
+            values.split(',').map(|v| v.trim().to_string()).collect()
         };
+        let mut patch = ParamsPatch::default();
+        let values = texts
+            .iter()
+            .map(|t| patch.set_text(&name, t))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Self { name, values })
     }
 }

@@ -13,13 +13,11 @@ fn v3(p: &[f64; 3]) -> Vec3 {
     Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)
 }
 
-/// Two unit vectors spanning the wheel's plane: 12 o'clock at zero wheel angle, then 9
-/// o'clock (a positive wheel angle turns 12 o'clock toward 9). The recordings use the same
-/// basis (`server/src/edges/recording.rs`).
+/// Two unit vectors spanning the wheel's plane, 12 o'clock then 9 o'clock: the
+/// protocol's rim basis, which the recordings use too.
 pub fn rim_basis(axis: Vec3) -> (Vec3, Vec3) {
-    // 12 o'clock: the world's up projected onto the wheel's plane.
-    let up = (Vec3::Z - Vec3::Z.dot(axis) * axis).normalize();
-    (up, axis.cross(up))
+    let (u, v) = handwheel_protocol::rim_basis([axis.x as f64, axis.y as f64, axis.z as f64]);
+    (v3(&u), v3(&v))
 }
 
 /// Radii (m) of what is drawn: thick enough to see at the default camera distance.

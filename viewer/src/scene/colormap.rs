@@ -1,17 +1,7 @@
-//! Viridis (van der Walt and Smith, matplotlib), the perceptually uniform map the studio
-//! uses for activation f/Fmax in 0..1: nine stops of the published table, linear in
-//! between, in sRGB (`assets/colour/viridis_stops.in`, the recordings' table too).
+//! Colours: viridis for activation f/Fmax in 0..1 (the protocol's map, which the
+//! recordings use too), sRGB to linear light for the shaders.
 
-/// Nine samples of viridis at 0, 1/8, ..., 1 (sRGB, 0..255), shared with the recordings.
-const STOPS: [[f64; 3]; 9] = include!("../../../assets/colour/viridis_stops.in");
-
-/// The sRGB colour (0..1) of `x` in 0..1 (clamped).
-pub fn viridis_srgb(x: f64) -> [f32; 3] {
-    let s = x.clamp(0.0, 1.0) as f32 * 8.0;
-    let i = (s.floor() as usize).min(7);
-    let f = s - i as f32;
-    std::array::from_fn(|k| (STOPS[i][k] as f32 * (1.0 - f) + STOPS[i + 1][k] as f32 * f) / 255.0)
-}
+pub use handwheel_protocol::colour::viridis_srgb;
 
 /// sRGB (0..1) to linear light, for the shaders, which light in linear space.
 pub fn srgb_to_linear(c: [f32; 3]) -> [f32; 3] {

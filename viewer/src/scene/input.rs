@@ -1,42 +1,13 @@
-//! The scene's input: the fields of the server's `Meta` and `Frame` messages (design.md,
-//! `server/src/edges/protocol.rs`) that the viewer draws. Both builds read them from the
-//! same JSON: the page passes the WebSocket's text, the native snapshot serialises the
-//! frames it rebuilds from a recording. Unknown fields are ignored.
+//! The scene's input: the protocol's `Meta` and `Frame` messages (crate
+//! `handwheel-protocol`, docs/design.md). The page passes the WebSocket's text, which is
+//! parsed here once, straight into the protocol's types; the native snapshot rebuilds the
+//! same types from a recording with the handwheel library.
 
 use serde::Deserialize;
 
 use crate::ViewerError;
 
-/// Once per run. Positions in the torso frame (m): origin at the right shoulder, X
-/// forward, Y left, Z up.
-#[derive(Debug, Clone, Deserialize)]
-pub struct SceneMeta {
-    pub muscle_names: Vec<String>,
-    pub wheel_radius_m: f64,
-    pub wheel_centre_m: [f64; 3],
-    /// Unit vector of the column, pointing back toward the driver and up.
-    pub wheel_axis: [f64; 3],
-    pub lane_width_m: f64,
-    /// The desired path (x, y) on the road (m).
-    pub desired_path: Vec<[f64; 2]>,
-    pub frame_interval_s: f64,
-}
-
-/// One frame (every 10 ms of simulated time).
-#[derive(Debug, Clone, Deserialize)]
-pub struct SceneFrame {
-    pub t: f64,
-    pub shoulder: [f64; 3],
-    pub elbow: [f64; 3],
-    pub wrist: [f64; 3],
-    /// Origin, wrap tangent points if any, insertion.
-    pub muscle_paths: Vec<Vec<[f64; 3]>>,
-    /// f / Fmax of each muscle.
-    pub activations: Vec<f64>,
-    pub wheel_angle_rad: f64,
-    /// x, y (m), yaw (rad) on the road.
-    pub car: [f64; 3],
-}
+pub use handwheel_protocol::{Frame as SceneFrame, Meta as SceneMeta};
 
 /// The `type` tag of a protocol message (`{"type": "meta", ...}`, `{"type": "frame",
 /// ...}`), read without keeping anything else: a message is then parsed once, straight
@@ -58,54 +29,59 @@ fn parse<T: serde::de::DeserializeOwned>(what: &str, json: &str) -> Result<T, Vi
     serde_json::from_str(json).map_err(bad)
 }
 
-impl SceneMeta {
-    /// From a `meta` message, with or without its `type` tag.
-    pub fn from_json(json: &str) -> Result<Self, ViewerError> {
+/// A protocol message the viewer reads from JSON, with or without its `type` tag.
+pub trait FromMessage: Sized {
+    /// From the message's JSON text.
+    fn from_json(json: &str) -> Result<Self, ViewerError>;
+}
+
+impl FromMessage for SceneMeta {
+    fn from_json(json: &str) -> Result<Self, ViewerError> {
         parse("meta", json)
     }
 }
 
-impl SceneFrame {
-    /// From a `frame` message, with or without its `type` tag (its values are checked
-    /// when the viewer takes it, `Viewer::push_frame`).
-    pub fn from_json(json: &str) -> Result<Self, ViewerError> {
+impl FromMessage for SceneFrame {
+    /// Its values are checked when the viewer takes it ([`check_frame`], from
+    /// `Viewer::push_frame`).
+    fn from_json(json: &str) -> Result<Self, ViewerError> {
         parse("frame", json)
     }
+}
 
-    /// Every number finite, one activation per muscle path.
-    pub fn check(&self) -> Result<(), ViewerError> {
-        let finite = self.t.is_finite()
-            && self.wheel_angle_rad.is_finite()
-            && [self.shoulder, self.elbow, self.wrist]
-                .iter()
-                .flatten()
-                .chain(self.car.iter())
-                .chain(self.activations.iter())
-                .all(|v| v.is_finite())
-            && self
-                .muscle_paths
-                .iter()
-                .flatten()
-                .flatten()
-                .all(|v| v.is_finite());
-        if !finite {
-            return Err(ViewerError::invalid(
-                "frame",
-                format!("a value at t = {} s is not finite", self.t),
-            ));
-        }
-        if self.muscle_paths.len() != self.activations.len() {
-            return Err(ViewerError::invalid(
-                "frame.activations",
-                format!(
-                    "{} activations for {} muscle paths",
-                    self.activations.len(),
-                    self.muscle_paths.len()
-                ),
-            ));
-        }
-        Ok(())
+/// Every number of a frame finite, one activation per muscle path.
+pub fn check_frame(frame: &SceneFrame) -> Result<(), ViewerError> {
+    let finite = frame.t.is_finite()
+        && frame.wheel_angle_rad.is_finite()
+        && [frame.shoulder, frame.elbow, frame.wrist]
+            .iter()
+            .flatten()
+            .chain(frame.car.iter())
+            .chain(frame.activations.iter())
+            .all(|v| v.is_finite())
+        && frame
+            .muscle_paths
+            .iter()
+            .flatten()
+            .flatten()
+            .all(|v| v.is_finite());
+    if !finite {
+        return Err(ViewerError::invalid(
+            "frame",
+            format!("a value at t = {} s is not finite", frame.t),
+        ));
     }
+    if frame.muscle_paths.len() != frame.activations.len() {
+        return Err(ViewerError::invalid(
+            "frame.activations",
+            format!(
+                "{} activations for {} muscle paths",
+                frame.activations.len(),
+                frame.muscle_paths.len()
+            ),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -113,7 +89,7 @@ mod tests {
     use super::*;
 
     const FRAME: &str = r#""t":0.5,"shoulder":[0,0,0],"elbow":[0.1,0,0],"wrist":[0.2,0,0],
-        "muscle_paths":[[[0,0,0],[0.1,0,0]]],"activations":[0.25],"wheel_angle_rad":0.1,
+        "muscle_paths":[[[0,0,0],[0.1,0,0]]],"muscle_forces_n":[10],"activations":[0.25],"wheel_angle_rad":0.1,
         "car":[1,2,0.01],"signals":[1,2,3]"#;
 
     #[test]

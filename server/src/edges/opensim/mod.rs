@@ -1,4 +1,4 @@
-//! `handwheel export-opensim`: a run as OpenSim 4 files (design.md), so that OpenSim's
+//! `handwheel export-opensim`: a run as OpenSim 4 files (docs/design.md), so that OpenSim's
 //! own tools can check handwheel's kinematics, muscle geometry and inverse dynamics.
 //!
 //! | file | what |

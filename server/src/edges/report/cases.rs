@@ -40,12 +40,12 @@ fn run_case(model: &Model, name: &str, patch: ParamsPatch) -> Result<RunOutput, 
 impl Cases {
     pub fn run(model: &Model, plant: PlantKind) -> Result<Self, HandwheelError> {
         let base = ParamsPatch {
-            plant: Some(plant.as_str().into()),
+            plant: Some(plant),
             ..Default::default()
         };
         let lane = |criterion: Criterion| ParamsPatch {
-            scenario: Some(Scenario::LaneChange.as_str().into()),
-            criterion: Some(criterion.as_str().into()),
+            scenario: Some(Scenario::LaneChange),
+            criterion: Some(criterion),
             ..base.clone()
         };
         let lane_reaction = run_case(model, "lane change, reaction", lane(Criterion::Reaction))?;
@@ -64,7 +64,7 @@ impl Cases {
                 model,
                 &format!("sine, grip {grip_deg} deg"),
                 ParamsPatch {
-                    scenario: Some(Scenario::Sine.as_str().into()),
+                    scenario: Some(Scenario::Sine),
                     grip_deg: Some(grip_deg),
                     ..base.clone()
                 },

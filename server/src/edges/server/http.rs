@@ -14,7 +14,8 @@ use serde_json::json;
 use super::limits::MAX_SERVER_RUN_S;
 use super::{recording_path, runner, AppState};
 use crate::edges::protocol::Playback;
-use crate::sim::{ParamsPatch, RunParams, PARAM_SPECS};
+use crate::sim::params::params_json;
+use crate::sim::{ParamsPatch, RunParams};
 use crate::HandwheelError;
 
 pub const INDEX_HTML: &str = include_str!("../../../../assets/web/index.html");
@@ -40,34 +41,7 @@ pub async fn healthz() -> &'static str {
 
 /// Every parameter: default, range, unit, description, from the validator's own table.
 pub async fn params(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
-    let defaults = RunParams::defaults(&state.model);
-    let numeric: Vec<_> = PARAM_SPECS
-        .iter()
-        .map(|s| {
-            let max = if s.name == "duration_s" {
-                s.max.min(MAX_SERVER_RUN_S)
-            } else {
-                s.max
-            };
-            json!({"name": s.name, "unit": s.unit, "min": s.min, "max": max,
-                   "default": defaults.numeric(s.name), "description": s.description})
-        })
-        .collect();
-    Json(json!({
-        "numeric": numeric,
-        "choices": [
-            {"name": "scenario", "values": ["lane-change", "sine"], "default": defaults.scenario.as_str(),
-             "description": "Manoeuvre"},
-            {"name": "plant", "values": ["vehicle", "internal"], "default": defaults.plant.as_str(),
-             "description": "What the wheel steers: the high-fidelity car or the Appendix-B bicycle with Eq. 2"},
-            {"name": "criterion", "values": ["reaction", "torque"], "default": defaults.criterion.as_str(),
-             "description": "Effort index of torque sharing: wrist reaction (Eq. 4) or joint torques (Eq. 5)"},
-        ],
-        "booleans": [
-            {"name": "elbow_wrap", "default": defaults.elbow_wrap,
-             "description": "Wrap the triceps heads and anconeus over an elbow cylinder"}
-        ],
-    }))
+    Json(params_json(&RunParams::defaults(&state.model), MAX_SERVER_RUN_S))
 }
 
 /// Validate a parameter object against the library's table and the server's limits.

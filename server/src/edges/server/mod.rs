@@ -1,4 +1,4 @@
-//! `handwheel serve`: the studio's back end (design.md). An axum + tokio server on
+//! `handwheel serve`: the studio's back end (docs/design.md). An axum + tokio server on
 //! loopback by default: the studio page, the parameter table, runs to completion over
 //! HTTP, every run streamed over `/ws` and recorded as a Rerun `.rrd`, stored recordings
 //! listed, downloaded and replayed. Limits: [`limits`].
@@ -63,7 +63,7 @@ impl AppState {
     }
 }
 
-/// The router with every endpoint of design.md.
+/// The router with every endpoint of docs/design.md.
 pub fn router(state: Arc<AppState>) -> Router {
     Router::new()
         .route("/", get(http::index))

@@ -14,7 +14,7 @@ use tokio::sync::mpsc;
 
 use super::limits::{FRAME_BUFFER, MAX_MESSAGE_BYTES, MAX_PLAYBACK_FACTOR, MIN_PLAYBACK_FACTOR};
 use super::{http::validate_params, recording_path, runner, AppState};
-use crate::edges::protocol::{Playback, ServerMessage};
+use crate::edges::protocol::{ClientMessage, Playback, ServerMessage};
 use crate::HandwheelError;
 
 pub async fn upgrade(ws: WebSocketUpgrade, State(state): State<Arc<AppState>>) -> Response {
@@ -38,14 +38,8 @@ fn from_error(e: &HandwheelError) -> ServerMessage {
     }
 }
 
-fn parse_playback(v: Option<&serde_json::Value>) -> Result<Playback, ServerMessage> {
-    let Some(v) = v else { return Ok(Playback::Max) };
-    let playback: Playback = serde_json::from_value(v.clone()).map_err(|e| {
-        error(
-            "playback",
-            format!("{{\"mode\": \"max\"}} or {{\"mode\": \"paced\", \"factor\": F}}: {e}"),
-        )
-    })?;
+/// A playback mode whose factor is within the server's limits.
+fn check_playback(playback: Playback) -> Result<Playback, ServerMessage> {
     if let Playback::Paced { factor } = playback {
         if !(MIN_PLAYBACK_FACTOR..=MAX_PLAYBACK_FACTOR).contains(&factor) {
             return Err(error(
@@ -55,6 +49,55 @@ fn parse_playback(v: Option<&serde_json::Value>) -> Result<Playback, ServerMessa
         }
     }
     Ok(playback)
+}
+
+/// The field that a serde error of [`ClientMessage`] names (`unknown field `x``,
+/// `missing field `x``), if it names one.
+fn field_of(e: &serde_json::Error) -> Option<String> {
+    let text = e.to_string();
+    let rest = text
+        .strip_prefix("unknown field `")
+        .or_else(|| text.strip_prefix("missing field `"))?;
+    rest.split('`').next().map(str::to_string)
+}
+
+/// One client message as the protocol's type, or the error that names what is wrong:
+/// `message` (not JSON, too long), `type`, `playback`, `playback.factor`, or the unknown
+/// or missing field. Parameters are checked later, by the parameter table.
+fn parse_message(text: &str) -> Result<ClientMessage, ServerMessage> {
+    if text.len() > MAX_MESSAGE_BYTES {
+        return Err(error(
+            "message",
+            format!("{} bytes is over the limit of {MAX_MESSAGE_BYTES}", text.len()),
+        ));
+    }
+    let value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| error("message", format!("not JSON: {e}")))?;
+    const TYPES: &str = "one of: run, replay, stop";
+    match value.get("type").and_then(|t| t.as_str()) {
+        None => return Err(error("type", format!("missing; {TYPES}"))),
+        Some("run" | "replay" | "stop") => {}
+        Some(other) => return Err(error("type", format!("`{other}` is not {TYPES}"))),
+    }
+    if let Some(p) = value.get("playback") {
+        serde_json::from_value::<Playback>(p.clone()).map_err(|e| {
+            error(
+                "playback",
+                format!("{{\"mode\": \"max\"}} or {{\"mode\": \"paced\", \"factor\": F}}: {e}"),
+            )
+        })?;
+    }
+    let message: ClientMessage = serde_json::from_value(value).map_err(|e| {
+        let field = field_of(&e).unwrap_or_else(|| "message".into());
+        error(&field, e.to_string())
+    })?;
+    match message {
+        ClientMessage::Run { playback, .. } | ClientMessage::Replay { playback, .. } => {
+            check_playback(playback)?;
+        }
+        ClientMessage::Stop => {}
+    }
+    Ok(message)
 }
 
 async fn send(ws: &mut futures_util::stream::SplitSink<WebSocket, Message>, msg: &ServerMessage) -> bool {
@@ -135,6 +178,34 @@ async fn connection(socket: WebSocket, state: Arc<AppState>) {
     stop.store(true, Ordering::Relaxed);
 }
 
+/// What a `run` or `replay` message asks for, checked.
+enum Job {
+    Run(crate::sim::RunParams),
+    Replay(std::path::PathBuf, String),
+}
+
+/// The job of a `run` or `replay` message, or the error naming what is wrong with it.
+fn job_of(state: &AppState, message: &ClientMessage) -> Result<Option<(Job, Playback)>, HandwheelError> {
+    Ok(Some(match message {
+        ClientMessage::Stop => return Ok(None),
+        ClientMessage::Run { params, playback } => {
+            let params = if params.is_null() {
+                &serde_json::json!({})
+            } else {
+                params
+            };
+            (Job::Run(validate_params(state, params)?), *playback)
+        }
+        ClientMessage::Replay { recording, playback } => (
+            Job::Replay(
+                recording_path(state, recording).map_err(|(_, e)| e)?,
+                recording.clone(),
+            ),
+            *playback,
+        ),
+    }))
+}
+
 /// Act on one client message; returns an immediate reply (an error) if any.
 fn handle(
     state: &Arc<AppState>,
@@ -143,91 +214,43 @@ fn handle(
     running: &Arc<AtomicBool>,
     stop: &mut Arc<AtomicBool>,
 ) -> Option<ServerMessage> {
-    if text.len() > MAX_MESSAGE_BYTES {
+    let message = match parse_message(text) {
+        Ok(m) => m,
+        Err(reply) => return Some(reply),
+    };
+    if message == ClientMessage::Stop {
+        stop.store(true, Ordering::Relaxed);
+        return None;
+    }
+    if running.load(Ordering::Relaxed) {
         return Some(error(
-            "message",
-            format!("{} bytes is over the limit of {MAX_MESSAGE_BYTES}", text.len()),
+            "type",
+            "a run is already streaming on this connection; send stop first",
         ));
     }
-    let value: serde_json::Value = match serde_json::from_str(text) {
-        Ok(v) => v,
-        Err(e) => return Some(error("message", format!("not JSON: {e}"))),
+    let (job, playback) = match job_of(state, &message) {
+        Ok(Some(j)) => j,
+        Ok(None) => return None,
+        Err(e) => return Some(from_error(&e)),
     };
-    let Some(kind) = value.get("type").and_then(|t| t.as_str()) else {
-        return Some(error("type", "missing; one of: run, replay, stop"));
+    let Ok(permit) = state.run_slots.clone().try_acquire_owned() else {
+        return Some(error("runs", "too many concurrent runs; try again shortly"));
     };
-    if let Some(obj) = value.as_object() {
-        let allowed: &[&str] = match kind {
-            "run" => &["type", "params", "playback"],
-            "replay" => &["type", "recording", "playback"],
-            _ => &["type"],
+    *stop = Arc::new(AtomicBool::new(false));
+    running.store(true, Ordering::Relaxed);
+    let (state, tx, running, stop) = (state.clone(), tx.clone(), running.clone(), stop.clone());
+    tokio::task::spawn_blocking(move || {
+        let _permit = permit;
+        let sink = |m: ServerMessage| tx.blocking_send(m).is_ok();
+        let result = match job {
+            Job::Run(params) => runner::run(&state, &params, playback, &stop, sink).map(|_| ()),
+            Job::Replay(path, name) => runner::replay(&state, &path, &name, playback, &stop, sink),
         };
-        if let Some(k) = obj.keys().find(|k| !allowed.contains(&k.as_str())) {
-            return Some(error(k, format!("unknown field for a `{kind}` message")));
+        if let Err(e) = result {
+            tracing::warn!(error = %e, "run failed");
+            let _ = tx.blocking_send(from_error(&e));
         }
-    }
-    match kind {
-        "stop" => {
-            stop.store(true, Ordering::Relaxed);
-            None
-        }
-        "run" | "replay" => {
-            if running.load(Ordering::Relaxed) {
-                return Some(error(
-                    "type",
-                    "a run is already streaming on this connection; send stop first",
-                ));
-            }
-            let playback = match parse_playback(value.get("playback")) {
-                Ok(p) => p,
-                Err(e) => return Some(e),
-            };
-            enum Job {
-                Run(crate::sim::RunParams),
-                Replay(std::path::PathBuf, String),
-            }
-            let job = if kind == "run" {
-                let params = value
-                    .get("params")
-                    .cloned()
-                    .unwrap_or_else(|| serde_json::json!({}));
-                match validate_params(state, &params) {
-                    Ok(p) => Job::Run(p),
-                    Err(e) => return Some(from_error(&e)),
-                }
-            } else {
-                let Some(name) = value.get("recording").and_then(|r| r.as_str()) else {
-                    return Some(error("recording", "missing: the name of a stored recording"));
-                };
-                match recording_path(state, name) {
-                    Ok(p) => Job::Replay(p, name.to_string()),
-                    Err((_, e)) => return Some(from_error(&e)),
-                }
-            };
-            let Ok(permit) = state.run_slots.clone().try_acquire_owned() else {
-                return Some(error("runs", "too many concurrent runs; try again shortly"));
-            };
-            *stop = Arc::new(AtomicBool::new(false));
-            running.store(true, Ordering::Relaxed);
-            let (state, tx, running, stop) = (state.clone(), tx.clone(), running.clone(), stop.clone());
-            tokio::task::spawn_blocking(move || {
-                let _permit = permit;
-                let sink = |m: ServerMessage| tx.blocking_send(m).is_ok();
-                let result = match job {
-                    Job::Run(params) => runner::run(&state, &params, playback, &stop, sink).map(|_| ()),
-                    Job::Replay(path, name) => runner::replay(&state, &path, &name, playback, &stop, sink),
-                };
-                if let Err(e) = result {
-                    tracing::warn!(error = %e, "run failed");
-                    let _ = tx.blocking_send(from_error(&e));
-                }
-                running.store(false, Ordering::Relaxed);
-            });
-            None
-        }
-        other => Some(error(
-            "type",
-            format!("`{other}` is not one of: run, replay, stop"),
-        )),
-    }
+        running.store(false, Ordering::Relaxed);
+    });
+    None
 }

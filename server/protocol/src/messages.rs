@@ -1,0 +1,171 @@
+//! The messages. Client to server: [`ClientMessage`] (`run`, `replay`, `stop`); server to
+//! client: [`ServerMessage`] (`meta` once per run, a `frame` every 10 ms of simulated time,
+//! `done`, or `error` naming the field at fault).
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+/// How fast frames are sent: at simulated time x `factor`, or as fast as possible.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase", tag = "mode", deny_unknown_fields)]
+pub enum Playback {
+    /// Real time times `factor` (1 = real time, 10 = ten times faster).
+    Paced {
+        /// Simulated seconds per wall-clock second.
+        factor: f64,
+    },
+    /// As fast as the simulation and the client allow.
+    #[default]
+    Max,
+}
+
+/// Client to server.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
+pub enum ClientMessage {
+    /// Run a simulation and stream it.
+    Run {
+        /// Run parameters by name (any subset; the server's parameter table checks each
+        /// one and names it when it is wrong).
+        #[serde(default)]
+        params: Value,
+        /// How fast to stream it.
+        #[serde(default)]
+        playback: Playback,
+    },
+    /// Stream a stored recording as a run's messages.
+    Replay {
+        /// The recording's name (`NAME.rrd`).
+        recording: String,
+        /// How fast to stream it.
+        #[serde(default)]
+        playback: Playback,
+    },
+    /// Stop the run or replay that is streaming.
+    Stop,
+}
+
+/// Server to client. `S` is the run's summary (the server's `Summary`; a client that
+/// does not need its fields reads it as JSON).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "type", rename_all = "lowercase")]
+pub enum ServerMessage<S = Value> {
+    /// Once per run, first.
+    Meta(Box<Meta>),
+    /// Every frame interval of simulated time.
+    Frame(Box<Frame>),
+    /// The run is over.
+    Done {
+        /// The run's summary figures.
+        summary: Box<S>,
+        /// The name of its recording.
+        recording: String,
+    },
+    /// A message or a run that failed; `field` names what was wrong.
+    Error {
+        /// The parameter or message field at fault (`server`, `simulation` otherwise).
+        field: String,
+        /// What was wrong, with the allowed range where there is one.
+        message: String,
+    },
+}
+
+/// Once per run: what does not change from frame to frame. Positions in the torso frame
+/// (m): origin at the right shoulder, X forward, Y left, Z up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Meta {
+    /// Every run parameter's value, by name.
+    pub params: Map<String, Value>,
+    /// Shoulder to elbow (m).
+    pub upper_arm_length_m: f64,
+    /// Elbow to wrist (m).
+    pub forearm_length_m: f64,
+    /// The muscles' names, in the order of every per-muscle array.
+    pub muscle_names: Vec<String>,
+    /// Each muscle's maximal isometric force (N).
+    pub fmax_n: Vec<f64>,
+    /// The wheel's rim radius (m).
+    pub wheel_radius_m: f64,
+    /// The wheel's centre (m).
+    pub wheel_centre_m: [f64; 3],
+    /// Unit vector of the column, pointing back toward the driver and up.
+    pub wheel_axis: [f64; 3],
+    /// The grip angle on the rim (rad, from 12 o'clock, clockwise as the driver sees it).
+    pub grip_rad: f64,
+    /// Lane width (m).
+    pub lane_width_m: f64,
+    /// The desired path (x, y) along the road (m), every metre.
+    pub desired_path: Vec<[f64; 2]>,
+    /// Names of `Frame::signals`, in order (the CSV's columns, then `car_x`, `car_yaw`).
+    pub signal_names: Vec<String>,
+    /// Simulated time between frames (s).
+    pub frame_interval_s: f64,
+    /// How many frames the run will send.
+    pub n_frames: usize,
+}
+
+/// One frame. Positions in the torso frame (m).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Frame {
+    /// Simulated time (s).
+    pub t: f64,
+    /// The shoulder's centre.
+    pub shoulder: [f64; 3],
+    /// The elbow's centre.
+    pub elbow: [f64; 3],
+    /// The wrist's centre.
+    pub wrist: [f64; 3],
+    /// Each muscle's path: origin, wrap tangent points if any, insertion.
+    pub muscle_paths: Vec<Vec<[f64; 3]>>,
+    /// Each muscle's force (N).
+    pub muscle_forces_n: Vec<f64>,
+    /// Each muscle's f / Fmax.
+    pub activations: Vec<f64>,
+    /// The steering-wheel angle (rad).
+    pub wheel_angle_rad: f64,
+    /// Car pose on the road: x, y (m), yaw (rad).
+    pub car: [f64; 3],
+    /// The values of `Meta::signal_names`.
+    pub signals: Vec<f64>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn client_messages_read_with_their_defaults_and_refuse_unknown_fields() {
+        let m: ClientMessage = serde_json::from_str(r#"{"type":"run"}"#).unwrap();
+        assert_eq!(
+            m,
+            ClientMessage::Run {
+                params: Value::Null,
+                playback: Playback::Max
+            }
+        );
+        let m: ClientMessage = serde_json::from_str(
+            r#"{"type":"replay","recording":"a.rrd","playback":{"mode":"paced","factor":2}}"#,
+        )
+        .unwrap();
+        assert_eq!(
+            m,
+            ClientMessage::Replay {
+                recording: "a.rrd".into(),
+                playback: Playback::Paced { factor: 2.0 }
+            }
+        );
+        assert!(serde_json::from_str::<ClientMessage>(r#"{"type":"stop","x":1}"#).is_err());
+        assert!(serde_json::from_str::<ClientMessage>(r#"{"type":"fly"}"#).is_err());
+    }
+
+    #[test]
+    fn server_messages_carry_their_type_tag() {
+        let e: ServerMessage = ServerMessage::Error {
+            field: "q".into(),
+            message: "m".into(),
+        };
+        let text = serde_json::to_string(&e).unwrap();
+        assert_eq!(text, r#"{"type":"error","field":"q","message":"m"}"#);
+        assert_eq!(serde_json::from_str::<ServerMessage>(&text).unwrap(), e);
+    }
+}

@@ -1,0 +1,253 @@
+//! Run parameters: one table, [`table`], from which come [`RunParams`], [`ParamsPatch`],
+//! the specs [`PARAMS`] (ranges, units, descriptions) that the validator, the command
+//! line's options, the sweeps' `--vary` names, the echo in `summary.json` and the server's
+//! `/api/params` all read. Degrees and N/mm appear here, at the edge, and are converted
+//! once by the accessors.
+
+mod define;
+mod table;
+pub mod value;
+
+use serde_json::{json, Map, Value};
+
+#[cfg(feature = "cli")]
+pub use table::RunOptions;
+pub use table::{ParamsPatch, RunParams, PARAMS};
+pub use value::{ParamKind, ParamValue};
+
+use super::manoeuvre::Scenario;
+use crate::model::Model;
+use crate::HandwheelError;
+
+crate::choice_enum! {
+    /// What the steering wheel steers.
+    pub enum PlantKind {
+        /// The high-fidelity car: suspension, rack-and-pinion steering, Fiala tyres.
+        Vehicle = "vehicle",
+        /// The Appendix-B bicycle car, the wheel resisting as Eq. 2.
+        Internal = "internal",
+    }
+}
+
+/// The allowed range of a numeric parameter, ends included, in its unit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// The smallest allowed value.
+    pub min: f64,
+    /// The largest allowed value.
+    pub max: f64,
+}
+
+/// A parameter's definition, as the table gives it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ParamSpec {
+    /// Its name in JSON, in the Rust structs and in `--vary`.
+    pub name: &'static str,
+    /// Its command-line option, without the leading `--`.
+    pub flag: &'static str,
+    /// Its unit as written by the user (empty for choices and booleans).
+    pub unit: &'static str,
+    /// Its allowed range (numbers only).
+    pub range: Option<Range>,
+    /// What kind of value it takes.
+    pub kind: ParamKind,
+    /// What it means, with the paper's equation or table.
+    pub description: &'static str,
+}
+
+/// The help line of a parameter's command-line option.
+#[cfg(feature = "cli")]
+pub(crate) fn cli_help(about: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        about.to_string()
+    } else {
+        format!("{about} ({unit})")
+    }
+}
+
+impl ParamSpec {
+    /// The spec of the parameter `name`, if there is one.
+    pub fn find(name: &str) -> Option<&'static ParamSpec> {
+        PARAMS.iter().find(|s| s.name == name)
+    }
+
+    /// The spec whose command-line option is `--flag`.
+    pub fn for_flag(flag: &str) -> Option<&'static ParamSpec> {
+        PARAMS.iter().find(|s| s.flag == flag)
+    }
+}
+
+/// Every parameter's name, comma-separated: for error messages.
+pub fn param_names() -> String {
+    PARAMS.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+}
+
+/// Every parameter's spec and default as JSON (`GET /api/params`, `handwheel params`):
+/// `{"numeric": [...], "choices": [...], "booleans": [...]}`. `max_duration_s` caps the
+/// range of `duration_s` where a server allows less than the model.
+pub fn params_json(defaults: &RunParams, max_duration_s: f64) -> Value {
+    let (mut numeric, mut choices, mut booleans) = (Vec::new(), Vec::new(), Vec::new());
+    for s in PARAMS {
+        let default = defaults.value(s.name).unwrap_or(Value::Null);
+        let mut entry = json!({"name": s.name, "option": format!("--{}", s.flag),
+                               "default": default, "description": s.description});
+        match s.kind {
+            ParamKind::Number | ParamKind::Integer => {
+                let r = s.range.expect("numeric parameters have a range");
+                let max = if s.name == "duration_s" {
+                    r.max.min(max_duration_s)
+                } else {
+                    r.max
+                };
+                entry["unit"] = json!(s.unit);
+                entry["min"] = json!(r.min);
+                entry["max"] = json!(max);
+                entry["integer"] = json!(s.kind == ParamKind::Integer);
+                numeric.push(entry);
+            }
+            ParamKind::Choice(values) => {
+                entry["values"] = json!(values);
+                choices.push(entry);
+            }
+            ParamKind::Bool => booleans.push(entry),
+        }
+    }
+    json!({"numeric": numeric, "choices": choices, "booleans": booleans})
+}
+
+impl RunParams {
+    /// The paper's defaults (Tables 3 and 4, the default manoeuvre) from the model data.
+    pub fn defaults(model: &Model) -> Self {
+        Self::table_defaults(model)
+    }
+
+    /// Defaults with `patch` applied and everything validated. A scenario given without
+    /// a speed or duration takes that scenario's own.
+    pub fn from_patch(model: &Model, patch: &ParamsPatch) -> Result<Self, HandwheelError> {
+        let mut p = Self::defaults(model);
+        if patch.scenario == Some(Scenario::Sine) {
+            p.speed_m_s = model.manoeuvres.sine.speed_m_s;
+            p.duration_s = model.manoeuvres.sine.duration_s;
+        }
+        p.apply(patch);
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// Every numeric parameter finite and in its range.
+    pub fn validate(&self) -> Result<(), HandwheelError> {
+        for spec in PARAMS {
+            let (Some(v), Some(range)) = (self.number(spec.name), spec.range) else {
+                continue;
+            };
+            if !v.is_finite() {
+                return Err(HandwheelError::invalid(
+                    spec.name,
+                    format!("must be a finite number, got {v}"),
+                ));
+            }
+            if v < range.min || v > range.max {
+                return Err(HandwheelError::invalid(
+                    spec.name,
+                    format!(
+                        "{v} is outside the allowed range [{}, {}] {}",
+                        range.min, range.max, spec.unit
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every parameter's value by name, in the table's order (the echo in summary.json).
+    pub fn to_json_map(&self) -> Map<String, Value> {
+        PARAMS
+            .iter()
+            .map(|s| (s.name.to_string(), self.value(s.name).unwrap_or(Value::Null)))
+            .collect()
+    }
+
+    /// The grip angle (rad).
+    pub fn grip_rad(&self) -> f64 {
+        self.grip_deg.to_radians()
+    }
+
+    /// The reflex stiffness (N/m).
+    pub fn kp_n_per_m(&self) -> f64 {
+        self.kp * 1e3
+    }
+
+    /// The reflex damping (N s/m).
+    pub fn kd_n_s_per_m(&self) -> f64 {
+        self.kd * 1e3
+    }
+}
+
+impl ParamsPatch {
+    /// A patch from a JSON object, checked field by field so that every error names its
+    /// field: unknown fields, wrong types and non-finite numbers are refused here; ranges
+    /// are checked by [`RunParams::from_patch`].
+    pub fn from_json(value: &Value) -> Result<Self, HandwheelError> {
+        let obj = value
+            .as_object()
+            .ok_or_else(|| HandwheelError::invalid("params", "must be a JSON object"))?;
+        let mut p = Self::default();
+        for (key, v) in obj {
+            p.set_json(key, v)?;
+        }
+        Ok(p)
+    }
+
+    /// Set the parameter `name` from text (a `--vary` value), naming it on error.
+    pub fn set_text(&mut self, name: &str, text: &str) -> Result<Value, HandwheelError> {
+        let spec = ParamSpec::find(name).ok_or_else(|| {
+            HandwheelError::invalid(name, format!("unknown parameter; one of: {}", param_names()))
+        })?;
+        let value = match spec.kind {
+            ParamKind::Number => f64::from_text(text).map(Value::from),
+            ParamKind::Integer => usize::from_text(text).map(Value::from),
+            ParamKind::Bool => bool::from_text(text).map(Value::from),
+            ParamKind::Choice(_) => Ok(Value::from(text.trim())),
+        }
+        .map_err(|m| HandwheelError::invalid(name, m))?;
+        self.set_json(name, &value)?;
+        Ok(value)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_parameter_has_a_unique_name_and_flag() {
+        for (i, a) in PARAMS.iter().enumerate() {
+            for b in &PARAMS[i + 1..] {
+                assert_ne!(a.name, b.name);
+                assert_ne!(a.flag, b.flag);
+            }
+        }
+    }
+
+    #[test]
+    fn numbers_have_ranges_and_the_others_none() {
+        for s in PARAMS {
+            let numeric = matches!(s.kind, ParamKind::Number | ParamKind::Integer);
+            assert_eq!(s.range.is_some(), numeric, "{}", s.name);
+            if let Some(r) = s.range {
+                assert!(r.min < r.max, "{}", s.name);
+            }
+        }
+    }
+
+    #[test]
+    fn defaults_are_valid_and_every_value_is_echoed() {
+        let m = Model::paper().unwrap();
+        let d = RunParams::defaults(&m);
+        d.validate().unwrap();
+        let echo = d.to_json_map();
+        assert_eq!(echo.len(), PARAMS.len());
+        let back: RunParams = serde_json::from_value(Value::Object(echo)).unwrap();
+        assert_eq!(back, d);
+    }
+}

@@ -1,0 +1,114 @@
+//! The run parameters, each once: its name (JSON and Rust), its command-line flag, its
+//! unit as the user writes it, its allowed range, its description and where its default
+//! comes from. Everything else about a parameter is generated from this table
+//! ([`super::define`]). Ranges are what the model is built for: speeds where the linear
+//! bicycle is a fair internal model, runs short enough to keep in memory, gains and weights
+//! from zero (off) to far past any sensible value. Degrees and N/mm are written here, at
+//! the edge, and converted once by the accessors of [`RunParams`].
+
+#[cfg(feature = "cli")]
+use super::cli_help;
+use super::define::define_params;
+use super::value::ParamValue;
+use super::{ParamSpec, PlantKind, Range};
+use crate::control::Criterion;
+use crate::model::Model;
+use crate::sim::manoeuvre::Scenario;
+use crate::HandwheelError;
+
+define_params! {
+    scenario: Scenario {
+        flag: "scenario",
+        unit: "",
+        about: "Manoeuvre: the lane change of Fig. 6 or the sinusoidal task of Fig. 11",
+        default: |m| Scenario::LaneChange,
+    },
+    plant: PlantKind {
+        flag: "plant",
+        unit: "",
+        about: "What the wheel steers: the high-fidelity car (vehicle) or the Appendix-B bicycle with the wheel of Eq. 2 (internal)",
+        default: |m| PlantKind::Vehicle,
+    },
+    criterion: Criterion {
+        flag: "criterion",
+        unit: "",
+        about: "Effort index of torque sharing: wrist reaction (Eq. 4) or joint torques (Eq. 5)",
+        default: |m| Criterion::parse(&m.control.torque_sharing.criterion).unwrap_or(Criterion::Reaction),
+    },
+    speed_m_s: f64 {
+        flag: "speed",
+        unit: "m/s",
+        range: 2.0, 40.0,
+        about: "Constant forward speed of the car",
+        default: |m| m.manoeuvres.lane_change.speed_m_s,
+    },
+    duration_s: f64 {
+        flag: "duration",
+        unit: "s",
+        range: 0.1, 120.0,
+        about: "Simulated time",
+        default: |m| m.manoeuvres.lane_change.duration_s,
+    },
+    grip_deg: f64 {
+        flag: "grip-deg",
+        unit: "deg",
+        range: 0.0, 180.0,
+        about: "Grip angle on the rim from 12 o'clock, clockwise as the driver sees it (90 = 3 o'clock)",
+        default: |m| m.wheel.grip_rad.to_degrees(),
+    },
+    q: f64 {
+        flag: "q",
+        unit: "1/m^2",
+        range: 1e-6, 1e6,
+        about: "MPC weight on lateral position error (Eq. 1)",
+        default: |m| m.control.mpc.q,
+    },
+    r: f64 {
+        flag: "r",
+        unit: "1/rad^2",
+        range: 1e-6, 1e6,
+        about: "MPC weight on steering-wheel angle (Eq. 1)",
+        default: |m| m.control.mpc.r,
+    },
+    w1: f64 {
+        flag: "w1",
+        unit: "1/mrad^2",
+        range: 1e-6, 1e6,
+        about: "Torque sharing: weight on the predicted wheel-angle error (Eq. 3)",
+        default: |m| m.control.torque_sharing.w1,
+    },
+    w2: f64 {
+        flag: "w2",
+        unit: "1/N^2 or 1/(N m)^2",
+        range: 0.0, 1e6,
+        about: "Torque sharing: weight on the effort index, wrist reaction or joint torques (Eq. 3-5)",
+        default: |m| m.control.torque_sharing.w2,
+    },
+    kp: f64 {
+        flag: "kp",
+        unit: "N/mm",
+        range: 0.0, 100.0,
+        about: "Stretch-reflex stiffness per muscle (Table 3)",
+        default: |m| m.control.reflex.kp_n_per_mm,
+    },
+    kd: f64 {
+        flag: "kd",
+        unit: "N s/mm",
+        range: 0.0, 100.0,
+        about: "Stretch-reflex damping per muscle (Table 3)",
+        default: |m| m.control.reflex.kd_n_s_per_mm,
+    },
+    mpc_apply_moves: usize {
+        flag: "mpc-apply-moves",
+        unit: "moves",
+        range: 1, 2,
+        about: "MPC moves applied before re-solving: 1 (receding horizon) or 2 (both moves of nc = 2)",
+        default: |m| m.control.mpc.apply_moves,
+    },
+    elbow_wrap: bool {
+        flag: "elbow-wrap",
+        unit: "",
+        about: "Wrap the triceps heads and anconeus over an elbow cylinder (false: straight lines, as the paper)",
+        default: |m| m.muscles.elbow_wrap_default,
+    },
+}
