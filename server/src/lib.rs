@@ -20,6 +20,7 @@ pub mod edges;
 pub mod error;
 pub mod math;
 pub mod model;
+pub mod numerics;
 pub mod sim;
 
 pub use error::HandwheelError;

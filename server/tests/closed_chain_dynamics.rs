@@ -8,7 +8,7 @@ use handwheel::model::arm_dynamics::{kinetic_energy, mass_matrix};
 use handwheel::model::closed_chain::ChainState;
 use handwheel::model::kinematics::ArmFrames;
 use handwheel::model::Model;
-use handwheel::sim::integrator::rk4_step;
+use handwheel::numerics::rk4;
 
 fn model() -> Model {
     Model::paper().expect("the embedded model data parse")
@@ -64,7 +64,10 @@ fn unforced_undamped_chain_conserves_energy() {
     let (mut max_drift, mut max_ke, mut min_theta, mut max_theta) = (0.0_f64, 0.0_f64, theta, theta);
     let steps = (10.0 / h).round() as usize;
     for _ in 0..steps {
-        (theta, theta_dot) = rk4_step(theta, theta_dot, h, accel).unwrap();
+        [theta, theta_dot] = rk4(&[theta, theta_dot], h, |t, y| {
+            Ok::<_, String>([y[1], accel(t, y[0], y[1])?])
+        })
+        .unwrap();
         let s = ChainState::new(&m, grip, theta, theta_dot).unwrap();
         max_drift = max_drift.max((s.energy(&m) - e0).abs());
         max_ke = max_ke.max(0.5 * s.m_eff * theta_dot * theta_dot);

@@ -254,6 +254,7 @@ async fn bad_input_gets_clear_errors_while_a_good_run_completes() {
         ),
         (json!({"type": "run", "playback": {"mode": "warp"}}), "playback"),
         (json!({"type": "fly"}), "type"),
+        (json!({"type": "stop", "extra": 1}), "extra"),
         (json!({"no_type": 1}), "type"),
         (
             json!({"type": "replay", "recording": "../../etc/passwd"}),

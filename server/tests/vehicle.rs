@@ -40,7 +40,7 @@ fn equal_parallel_arms_give_no_camber_change() {
     };
     for k in -8..=8 {
         let travel = 0.01 * k as f64;
-        let c = front_corner(&hp, 0.29, travel, 0.0);
+        let c = front_corner(&hp, 0.29, travel, 0.0).unwrap();
         assert!(
             c.camber_rad.abs() < 1e-9,
             "camber {} at travel {travel}",

@@ -164,14 +164,19 @@ fn web() -> Result<PathBuf> {
     Ok(out)
 }
 
+/// The studio runs the `handwheel` binary of the tests' build (the dev profile, which
+/// optimises every crate at level 2): `cargo xtask studio` after `cargo xtask test`, or
+/// the other way round, builds only what the other did not (a release build of its own
+/// took 16 more minutes).
 fn studio(serve_args: &[String]) -> Result<()> {
     let dir = web()?;
     run(Command::new(cargo())
         .current_dir(root())
         .args([
             "run",
-            "--release",
             "-p",
+            "handwheel",
+            "--bin",
             "handwheel",
             "--",
             "serve",

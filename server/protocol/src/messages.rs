@@ -41,8 +41,9 @@ pub enum ClientMessage {
         #[serde(default)]
         playback: Playback,
     },
-    /// Stop the run or replay that is streaming.
-    Stop,
+    /// Stop the run or replay that is streaming. (A struct variant, so that unknown
+    /// fields are refused here too: serde ignores them beside a unit variant.)
+    Stop {},
 }
 
 /// Server to client. `S` is the run's summary (the server's `Summary`; a client that

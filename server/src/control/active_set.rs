@@ -20,27 +20,10 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::model::{N_JOINTS, N_MUSCLES};
+use crate::numerics::Bound;
 
 /// Iterations before giving up (the caller then falls back to the reference solver).
 pub const MAX_ITERATIONS: usize = 100;
-
-/// Where a muscle's activation sits.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Bound {
-    Lower,
-    Free,
-    Upper,
-}
-
-fn classify(s: f64) -> Bound {
-    if s <= 0.0 {
-        Bound::Lower
-    } else if s >= 1.0 {
-        Bound::Upper
-    } else {
-        Bound::Free
-    }
-}
 
 /// The solution of one problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,7 +171,7 @@ pub fn solve_box_dual(
     };
     let mut s = at(a, &lambda);
     for iteration in 1..=MAX_ITERATIONS {
-        let bounds: [Bound; N_MUSCLES] = std::array::from_fn(|i| classify(s[i]));
+        let bounds: [Bound; N_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
         let (grad, norm) = gradient(a, t, r2, &lambda, &s);
         if norm <= 1e-14 * scale {
             return Some(done(lambda, s, iteration));
@@ -196,7 +179,7 @@ pub fn solve_box_dual(
         let d = kkt_step(a, &bounds, r2, &grad)?;
         let full: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
         let s_full = at(a, &full);
-        if (0..N_MUSCLES).all(|i| classify(s_full[i]) == bounds[i]) {
+        if (0..N_MUSCLES).all(|i| Bound::of_unit(s_full[i]) == bounds[i]) {
             // Same active set after the exact step of that active set: the solution, up to
             // the rounding of a system whose reserve directions are weighted by r^2 only.
             // Iterative refinement on the same active set removes that rounding.
@@ -210,7 +193,7 @@ pub fn solve_box_dual(
                 let next: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
                 let s_next = at(a, &next);
                 let (_, n) = gradient(a, t, r2, &next, &s_next);
-                if n >= norm || (0..N_MUSCLES).any(|i| classify(s_next[i]) != bounds[i]) {
+                if n >= norm || (0..N_MUSCLES).any(|i| Bound::of_unit(s_next[i]) != bounds[i]) {
                     break;
                 }
                 (lambda, s, norm) = (next, s_next, n);

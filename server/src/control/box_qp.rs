@@ -9,6 +9,7 @@
 //! the KKT conditions, unique for a strictly convex problem, is returned.
 
 use crate::math::{Mat3, Vec3};
+use crate::numerics::Bound;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoxQpSolution {
@@ -30,23 +31,23 @@ pub fn solve_box_qp3(p: &Mat3, c: &Vec3, limits: &Vec3) -> Option<BoxQpSolution>
             lower: Vec3::zeros(),
         });
     }
-    // 0: free, 1: at +L, 2: at -L.
+    // Every active set, the free ones first: Upper is x_j = +L_j, Lower is x_j = -L_j.
     for code in 0..27usize {
-        let state = [code % 3, (code / 3) % 3, code / 9];
+        let state = [code % 3, (code / 3) % 3, code / 9].map(|k| Bound::ALL[k]);
         let mut x = Vec3::zeros();
         for j in 0..3 {
             x[j] = match state[j] {
-                1 => limits[j],
-                2 => -limits[j],
-                _ => 0.0,
+                Bound::Upper => limits[j],
+                Bound::Lower => -limits[j],
+                Bound::Free => 0.0,
             };
         }
-        if state.contains(&0) {
+        if state.contains(&Bound::Free) {
             // Rows of free variables: (P x + c)_i = 0; rows of bound ones: x_j = bound.
             let mut m = Mat3::zeros();
             let mut rhs = Vec3::zeros();
             for i in 0..3 {
-                if state[i] == 0 {
+                if state[i] == Bound::Free {
                     for k in 0..3 {
                         m[(i, k)] = p[(i, k)];
                     }
@@ -63,13 +64,13 @@ pub fn solve_box_qp3(p: &Mat3, c: &Vec3, limits: &Vec3) -> Option<BoxQpSolution>
         let (mut upper, mut lower) = (Vec3::zeros(), Vec3::zeros());
         for j in 0..3 {
             match state[j] {
-                0 => ok &= x[j].abs() <= limits[j] * (1.0 + tol),
+                Bound::Free => ok &= x[j].abs() <= limits[j] * (1.0 + tol),
                 // At +L the gradient must point inward: grad_j <= 0, multiplier -grad_j.
-                1 => {
+                Bound::Upper => {
                     upper[j] = -grad[j];
                     ok &= grad[j] <= tol * (1.0 + grad[j].abs());
                 }
-                _ => {
+                Bound::Lower => {
                     lower[j] = grad[j];
                     ok &= grad[j] >= -tol * (1.0 + grad[j].abs());
                 }

@@ -22,6 +22,7 @@ use super::active_set::solve_box_dual;
 use super::qp::{DenseQp, QpFailure};
 use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
 use crate::model::{Model, N_JOINTS};
+use crate::numerics::Bound;
 
 const N_VARS: usize = N_MUSCLES + N_JOINTS;
 /// Reserves above this (N m) trigger the second, well-scaled solve.
@@ -195,14 +196,13 @@ impl ForceSharing {
             lower: std::array::from_fn(|i| z[N_JOINTS + i]),
             upper: std::array::from_fn(|i| z[N_JOINTS + N_MUSCLES + i]),
         };
-        // 0: free, 1: at 0, 2: at 1.
-        let mut state: [u8; N_MUSCLES] = std::array::from_fn(|i| {
+        let mut state: [Bound; N_MUSCLES] = std::array::from_fn(|i| {
             if raw.lower[i] > x[i] {
-                1
+                Bound::Lower
             } else if raw.upper[i] > 1.0 - x[i] {
-                2
+                Bound::Upper
             } else {
-                0
+                Bound::Free
             }
         });
         // Up to ten passes: a weakly active bound misread from the interior point (whose
@@ -217,9 +217,9 @@ impl ForceSharing {
             for i in 0..N_MUSCLES {
                 let col = nalgebra::Vector3::new(self.a[0][i], self.a[1][i], self.a[2][i]);
                 match state[i] {
-                    0 => m += col * col.transpose(),
-                    2 => rhs -= col,
-                    _ => {}
+                    Bound::Free => m += col * col.transpose(),
+                    Bound::Upper => rhs -= col,
+                    Bound::Lower => {}
                 }
             }
             let Some(chol) = m.cholesky() else {
@@ -237,22 +237,14 @@ impl ForceSharing {
             let s: [f64; N_MUSCLES] = std::array::from_fn(|i| {
                 self.a[0][i] * lambda[0] + self.a[1][i] * lambda[1] + self.a[2][i] * lambda[2]
             });
-            let next: [u8; N_MUSCLES] = std::array::from_fn(|i| {
-                if s[i] <= 0.0 {
-                    1
-                } else if s[i] >= 1.0 {
-                    2
-                } else {
-                    0
-                }
-            });
+            let next: [Bound; N_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
             let agrees = (0..N_MUSCLES)
-                .all(|i| next[i] == state[i] || (state[i] == 0 && (s[i] == 0.0 || s[i] == 1.0)));
+                .all(|i| next[i] == state[i] || (state[i] == Bound::Free && (s[i] == 0.0 || s[i] == 1.0)));
             if agrees {
                 for i in 0..N_MUSCLES {
                     out.activations[i] = s[i].clamp(0.0, 1.0);
-                    out.lower[i] = if state[i] == 1 { -s[i] } else { 0.0 };
-                    out.upper[i] = if state[i] == 2 { s[i] - 1.0 } else { 0.0 };
+                    out.lower[i] = if state[i] == Bound::Lower { -s[i] } else { 0.0 };
+                    out.upper[i] = if state[i] == Bound::Upper { s[i] - 1.0 } else { 0.0 };
                 }
                 consistent = true;
                 break;

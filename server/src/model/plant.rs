@@ -7,7 +7,7 @@
 //! `T_sw = K_sw theta + C_sw thetadot`. The high-fidelity car plugs in the same way.
 
 use super::bicycle::{BicycleParams, Mat4, Vec4};
-use crate::sim::integrator::rk4_step;
+use crate::numerics::rk4;
 use crate::HandwheelError;
 
 /// The wheel's acceleration at a stage of a step: `accel(dt_from_step_start, theta,
@@ -104,8 +104,8 @@ impl Plant for InternalPlant {
         accel: &mut WheelAccel<'_>,
     ) -> Result<(f64, f64), HandwheelError> {
         let (k, c) = (self.k_sw, self.c_sw);
-        let (theta1, theta_dot1) = rk4_step(theta, theta_dot, h, |dt, th, thd| {
-            accel(dt, th, thd, -(k * th + c * thd))
+        let [theta1, theta_dot1] = rk4(&[theta, theta_dot], h, |dt, y| {
+            Ok::<_, HandwheelError>([y[1], accel(dt, y[0], y[1], -(k * y[0] + c * y[1]))?])
         })?;
         self.advance(h, theta, theta1);
         Ok((theta1, theta_dot1))

@@ -3,7 +3,6 @@
 
 pub mod closed_loop;
 pub mod identify;
-pub mod integrator;
 pub mod manoeuvre;
 pub mod muscle_command;
 pub mod params;

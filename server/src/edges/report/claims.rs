@@ -144,17 +144,59 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
-    let react = &cases.lane_reaction;
-    let torque = &cases.lane_torque;
-    let rr = &react.records;
-    let mut claims = Vec::new();
+/// What every claim is measured on: the model and the report's cases.
+pub struct Evidence<'a> {
+    /// The model the cases ran on.
+    pub model: &'a Model,
+    /// The report's runs.
+    pub cases: &'a Cases,
+}
 
-    // Fig. 6(a): the car follows the lane change.
+impl Evidence<'_> {
+    fn react(&self) -> &RunOutput {
+        &self.cases.lane_reaction
+    }
+
+    fn torque(&self) -> &RunOutput {
+        &self.cases.lane_torque
+    }
+
+    fn muscle(&self, name: &str) -> usize {
+        idx(self.model, name)
+    }
+}
+
+/// Every claim of Sec. 5, in the report's order: one function each.
+pub const CLAIMS: [fn(&Evidence) -> Claim; 12] = [
+    path,
+    wrist_force,
+    joint_torque,
+    co_contraction,
+    infraspinatus_inactive,
+    trapezius_inactive,
+    deltoid_antagonist,
+    triceps_antagonist,
+    deltoid_small,
+    forward_dynamics,
+    grip_shoulder_vs_elbow,
+    grip_load_transfer,
+];
+
+/// Every claim with handwheel's figure for it.
+pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
+    let evidence = Evidence { model, cases };
+    let claims: Vec<Claim> = CLAIMS.iter().map(|claim| claim(&evidence)).collect();
+    debug_assert!(claims.iter().all(|c| !c.handwheel.contains("NaN")));
+    claims
+}
+
+/// Fig. 6(a): the car follows the lane change.
+fn path(e: &Evidence) -> Claim {
+    let rr = &e.react().records;
     let y_end = rr.last().map_or(0.0, |r| r.y_m);
     let y_goal = rr.last().map_or(0.0, |r| r.y_des_m);
-    let rms_lat = react.summary.rms_lateral_error_m;
-    claims.push(Claim {
+    let rms_lat = e.react().summary.rms_lateral_error_m;
+    Claim {
         id: "path",
         figure: "Fig. 6(a)",
         paper: "The MPC steers the car along the step-like lane change at 10 m/s.",
@@ -165,13 +207,16 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
         ),
         note: None,
         agrees: rms_lat < 0.15 && (y_end - y_goal).abs() < 0.1,
-    });
+    }
+}
 
-    // Fig. 8: wrist forces smaller with the reaction criterion.
+/// Fig. 8: wrist forces smaller with the reaction criterion.
+fn wrist_force(e: &Evidence) -> Claim {
+    let (rr, tr) = (&e.react().records, &e.torque().records);
     let f_r = peak(rr, wrist_force_norm);
-    let f_t = peak(&torque.records, wrist_force_norm);
-    let f_rms = (rms(rr, wrist_force_norm), rms(&torque.records, wrist_force_norm));
-    claims.push(Claim {
+    let f_t = peak(tr, wrist_force_norm);
+    let f_rms = (rms(rr, wrist_force_norm), rms(tr, wrist_force_norm));
+    Claim {
         id: "wrist_force",
         figure: "Fig. 8(b, d)",
         paper: "Wrist reaction forces found with Eq. 4 (reaction) are significantly smaller than with Eq. 5 (torque).",
@@ -186,16 +231,16 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
         ),
         note: None,
         agrees: f_r / f_t < 0.8,
-    });
+    }
+}
 
-    // Fig. 8: joint torques smaller with the torque criterion.
+/// Fig. 8: joint torques smaller with the torque criterion.
+fn joint_torque(e: &Evidence) -> Claim {
+    let (rr, tr) = (&e.react().records, &e.torque().records);
     let t_r = peak(rr, joint_torque_norm);
-    let t_t = peak(&torque.records, joint_torque_norm);
-    let t_rms = (
-        rms(rr, joint_torque_norm),
-        rms(&torque.records, joint_torque_norm),
-    );
-    claims.push(Claim {
+    let t_t = peak(tr, joint_torque_norm);
+    let t_rms = (rms(rr, joint_torque_norm), rms(tr, joint_torque_norm));
+    Claim {
         id: "joint_torque",
         figure: "Fig. 8(a, c)",
         paper: "Conversely, the joint torques are smaller with the torque criterion.",
@@ -206,11 +251,13 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
         ),
         note: None,
         agrees: t_t < t_r && t_rms.1 < t_rms.0,
-    });
+    }
+}
 
-    // Figs. 9-10: little co-contraction.
-    let cci = react.summary.co_contraction_index;
-    claims.push(Claim {
+/// Figs. 9-10: little co-contraction.
+fn co_contraction(e: &Evidence) -> Claim {
+    let cci = e.react().summary.co_contraction_index;
+    Claim {
         id: "co_contraction",
         figure: "Figs. 9-10",
         paper: "Little agonist/antagonist co-contraction: a motion with minimum effort.",
@@ -218,65 +265,95 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
         handwheel: format!("{cci:.3}"),
         note: None,
         agrees: cci < 0.25,
-    });
-
-    // Fig. 10: infraspinatus and trapezius inactive.
-    for (name, full) in [("INFRA", "Infraspinatus"), ("TRA", "Trapezius")] {
-        let (a, clean) = peak_activation_without_reserves(model, react, idx(model, name));
-        let (a_all, _) = peak_activation_all(model, react, idx(model, name));
-        claims.push(Claim {
-            id: if name == "INFRA" { "infraspinatus_inactive" } else { "trapezius_inactive" },
-            figure: "Fig. 10",
-            paper: if name == "INFRA" {
-                "Infraspinatus is inactive or insignificantly active."
-            } else {
-                "Trapezius is inactive or insignificantly active."
-            },
-            measure: "peak activation f/Fmax in the frames that needed no reserve actuator; agrees below 0.05",
-            handwheel: format!("{full}: {a:.3} over {clean} frames without reserves ({a_all:.3} over all frames)"),
-            note: (a >= 0.05).then(|| {
-                let (lo, hi) = moment_arm_range(model, react, idx(model, name), SHOULDER_Z);
-                format!(
-                    "Table 1's straight {name} line has a shoulder_z moment arm of {:.0} to {:.0} mm over the run{}; \
-                     static optimisation uses it whenever the shoulder_z torque is positive.",
-                    lo * 1e3,
-                    hi * 1e3,
-                    if largest_moment_arm(model, react, SHOULDER_Z) == idx(model, name) {
-                        ", the largest of all 14 muscles"
-                    } else {
-                        ""
-                    }
-                )
-            }),
-            agrees: a < 0.05,
-        });
     }
+}
 
-    // Figs. 9-10: deltoid and TRIlong are the antagonists.
-    let delt = idx(model, "DELT");
-    let trilong = idx(model, "TRIlong");
-    let delt_y = antagonist_share(model, react, delt, SHOULDER_Y);
-    let delt_z = antagonist_share(model, react, delt, SHOULDER_Z);
-    let tri = antagonist_share(model, react, trilong, ELBOW);
-    let share_measure = "share of the muscle's moment that opposes the net muscle moment at the joint, over the run; agrees above 0.5";
-    claims.push(Claim {
+/// Fig. 10: infraspinatus inactive.
+fn infraspinatus_inactive(e: &Evidence) -> Claim {
+    inactive(
+        e,
+        "infraspinatus_inactive",
+        "Infraspinatus is inactive or insignificantly active.",
+        "INFRA",
+        "Infraspinatus",
+    )
+}
+
+/// Fig. 10: trapezius inactive.
+fn trapezius_inactive(e: &Evidence) -> Claim {
+    inactive(
+        e,
+        "trapezius_inactive",
+        "Trapezius is inactive or insignificantly active.",
+        "TRA",
+        "Trapezius",
+    )
+}
+
+/// Fig. 10: the muscle `name` is (nearly) inactive.
+fn inactive(e: &Evidence, id: &'static str, paper: &'static str, name: &str, full: &str) -> Claim {
+    let (model, react, muscle) = (e.model, e.react(), e.muscle(name));
+    let (a, clean) = peak_activation_without_reserves(model, react, muscle);
+    let (a_all, _) = peak_activation_all(model, react, muscle);
+    Claim {
+        id,
+        figure: "Fig. 10",
+        paper,
+        measure: "peak activation f/Fmax in the frames that needed no reserve actuator; agrees below 0.05",
+        handwheel: format!("{full}: {a:.3} over {clean} frames without reserves ({a_all:.3} over all frames)"),
+        note: (a >= 0.05).then(|| {
+            let (lo, hi) = moment_arm_range(model, react, muscle, SHOULDER_Z);
+            format!(
+                "Table 1's straight {name} line has a shoulder_z moment arm of {:.0} to {:.0} mm over the run{}; \
+                 static optimisation uses it whenever the shoulder_z torque is positive.",
+                lo * 1e3,
+                hi * 1e3,
+                if largest_moment_arm(model, react, SHOULDER_Z) == muscle {
+                    ", the largest of all 14 muscles"
+                } else {
+                    ""
+                }
+            )
+        }),
+        agrees: a < 0.05,
+    }
+}
+
+/// How the antagonist claims measure.
+const SHARE_MEASURE: &str =
+    "share of the muscle's moment that opposes the net muscle moment at the joint, over the run; agrees above 0.5";
+
+/// Figs. 9-10: the deltoid is the shoulder's antagonist.
+fn deltoid_antagonist(e: &Evidence) -> Claim {
+    let delt = e.muscle("DELT");
+    let delt_y = antagonist_share(e.model, e.react(), delt, SHOULDER_Y);
+    let delt_z = antagonist_share(e.model, e.react(), delt, SHOULDER_Z);
+    Claim {
         id: "deltoid_antagonist",
         figure: "Fig. 10",
         paper: "The deltoid is the antagonist at the shoulder.",
-        measure: share_measure,
+        measure: SHARE_MEASURE,
         handwheel: format!("DELT {delt_z:.2} about shoulder_z, {delt_y:.2} about shoulder_y"),
         note: None,
         agrees: delt_y.max(delt_z) > 0.5,
-    });
-    claims.push(Claim {
+    }
+}
+
+/// Fig. 9: TRIlong is the elbow's antagonist.
+fn triceps_antagonist(e: &Evidence) -> Claim {
+    let (model, react) = (e.model, e.react());
+    let trilong = e.muscle("TRIlong");
+    let tri = antagonist_share(model, react, trilong, ELBOW);
+    Claim {
         id: "triceps_antagonist",
         figure: "Fig. 9",
         paper: "The long head of triceps is the antagonist at the elbow.",
-        measure: share_measure,
+        measure: SHARE_MEASURE,
         handwheel: format!("TRIlong {tri:.2} about the elbow"),
         note: (tri <= 0.5).then(|| {
             let (lo, hi) = moment_arm_range(model, react, trilong, ELBOW);
-            let wrapped = cases
+            let wrapped = e
+                .cases
                 .lane_reaction_wrapped
                 .as_ref()
                 .map(|w| {
@@ -298,28 +375,24 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
             )
         }),
         agrees: tri > 0.5,
-    });
+    }
+}
 
-    // Fig. 10: deltoid force smaller than the other agonists.
-    let shoulder_muscles: Vec<usize> = model
+/// Fig. 10: the deltoid's force is smaller than the other agonists'.
+fn deltoid_small(e: &Evidence) -> Claim {
+    let (model, react) = (e.model, e.react());
+    let delt = e.muscle("DELT");
+    let peaks: Vec<f64> = model
         .muscles
         .muscles
         .iter()
         .enumerate()
         .filter(|(i, m)| m.origin_body == Body::Torso && *i != delt)
-        .map(|(i, _)| i)
+        .map(|(_, m)| react.summary.peak_muscle_force_n[&m.name].as_f64().unwrap_or(0.0))
         .collect();
-    let peaks: Vec<f64> = shoulder_muscles
-        .iter()
-        .map(|&i| {
-            react.summary.peak_muscle_force_n[&model.muscles.muscles[i].name]
-                .as_f64()
-                .unwrap_or(0.0)
-        })
-        .collect();
-    let delt_peak = peak(rr, |r| r.forces_n[delt]);
-    let med = median(peaks.clone());
-    claims.push(Claim {
+    let delt_peak = peak(&react.records, |r| r.forces_n[delt]);
+    let med = median(peaks);
+    Claim {
         id: "deltoid_small",
         figure: "Fig. 10",
         paper: "The deltoid force is smaller than the other agonist muscle forces (gravity helps).",
@@ -335,11 +408,13 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
             )
         }),
         agrees: delt_peak < med,
-    });
+    }
+}
 
-    // Fig. 6(a): the muscle-driven forward dynamics follows the reference motion.
-    let wheel_err = rms(rr, |r| r.theta_rad - r.theta_des_rad).to_degrees();
-    claims.push(Claim {
+/// Fig. 6(a): the muscle-driven forward dynamics follows the reference motion.
+fn forward_dynamics(e: &Evidence) -> Claim {
+    let wheel_err = rms(&e.react().records, |r| r.theta_rad - r.theta_des_rad).to_degrees();
+    Claim {
         id: "forward_dynamics",
         figure: "Fig. 6(a)",
         paper: "Driven by the optimal muscle forces (and the reflex), the forward dynamics follows the path.",
@@ -347,36 +422,52 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
         handwheel: format!("{wheel_err:.3} deg"),
         note: None,
         agrees: wheel_err < 1.0,
-    });
+    }
+}
 
-    // Fig. 11: grip effects.
-    let peaks_of = |j: usize| -> Vec<f64> {
-        cases
-            .grips
-            .iter()
-            .map(|g| peak(&g.output.records, |r| r.tau_nm[j]))
-            .collect()
-    };
-    let span = |v: &[f64]| {
-        v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - v.iter().cloned().fold(f64::INFINITY, f64::min)
-    };
-    let (pz, py, pe) = (peaks_of(SHOULDER_Z), peaks_of(SHOULDER_Y), peaks_of(ELBOW));
-    claims.push(Claim {
+/// Each grip's peak |tau| about joint `j` (Fig. 11's cases, in grip order).
+fn grip_peaks(cases: &Cases, j: usize) -> Vec<f64> {
+    cases
+        .grips
+        .iter()
+        .map(|g| peak(&g.output.records, |r| r.tau_nm[j]))
+        .collect()
+}
+
+/// Largest minus smallest.
+fn spread(v: &[f64]) -> f64 {
+    v.iter().cloned().fold(f64::NEG_INFINITY, f64::max) - v.iter().cloned().fold(f64::INFINITY, f64::min)
+}
+
+/// Fig. 11(b): the grip matters more at the shoulder than at the elbow.
+fn grip_shoulder_vs_elbow(e: &Evidence) -> Claim {
+    let (pz, py, pe) = (
+        grip_peaks(e.cases, SHOULDER_Z),
+        grip_peaks(e.cases, SHOULDER_Y),
+        grip_peaks(e.cases, ELBOW),
+    );
+    Claim {
         id: "grip_shoulder_vs_elbow",
         figure: "Fig. 11(b)",
         paper: "The grip position has a greater effect on the shoulder torques than on the elbow torque.",
         measure: "spread (max - min) over the grips of each joint's peak |tau|; agrees when a shoulder spread exceeds the elbow's",
         handwheel: format!(
             "spread shoulder_z {:.2}, shoulder_y {:.2}, elbow {:.2} N m",
-            span(&pz),
-            span(&py),
-            span(&pe)
+            spread(&pz),
+            spread(&py),
+            spread(&pe)
         ),
         note: None,
-        agrees: span(&pz).max(span(&py)) > span(&pe),
-    });
+        agrees: spread(&pz).max(spread(&py)) > spread(&pe),
+    }
+}
+
+/// Fig. 11(b): a higher grip moves load from shoulder_y to shoulder_z.
+fn grip_load_transfer(e: &Evidence) -> Claim {
+    let cases = e.cases;
+    let (pz, py) = (grip_peaks(cases, SHOULDER_Z), grip_peaks(cases, SHOULDER_Y));
     let (hi, lo) = (0, cases.grips.len() - 1);
-    claims.push(Claim {
+    Claim {
         id: "grip_load_transfer",
         figure: "Fig. 11(b)",
         paper: "Holding the wheel higher moves load from the shoulder's vertical rotator to its horizontal rotator.",
@@ -392,7 +483,5 @@ pub fn evaluate(model: &Model, cases: &Cases) -> Vec<Claim> {
         ),
         note: None,
         agrees: py[hi] < py[lo] && pz[hi] > pz[lo],
-    });
-    debug_assert!(claims.iter().all(|c| !c.handwheel.contains("NaN")));
-    claims
+    }
 }

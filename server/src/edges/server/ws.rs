@@ -95,7 +95,7 @@ fn parse_message(text: &str) -> Result<ClientMessage, ServerMessage> {
         ClientMessage::Run { playback, .. } | ClientMessage::Replay { playback, .. } => {
             check_playback(playback)?;
         }
-        ClientMessage::Stop => {}
+        ClientMessage::Stop {} => {}
     }
     Ok(message)
 }
@@ -187,7 +187,7 @@ enum Job {
 /// The job of a `run` or `replay` message, or the error naming what is wrong with it.
 fn job_of(state: &AppState, message: &ClientMessage) -> Result<Option<(Job, Playback)>, HandwheelError> {
     Ok(Some(match message {
-        ClientMessage::Stop => return Ok(None),
+        ClientMessage::Stop {} => return Ok(None),
         ClientMessage::Run { params, playback } => {
             let params = if params.is_null() {
                 &serde_json::json!({})
@@ -218,7 +218,7 @@ fn handle(
         Ok(m) => m,
         Err(reply) => return Some(reply),
     };
-    if message == ClientMessage::Stop {
+    if matches!(message, ClientMessage::Stop {}) {
         stop.store(true, Ordering::Relaxed);
         return None;
     }

@@ -6,6 +6,7 @@
 //! Newton solves, each to machine precision.
 
 use crate::math::{Mat3, Vec3};
+use crate::numerics::{newton, NewtonFailure, NewtonSettings};
 
 /// Hardpoints of the left corner, in the axle frame (x forward, y left, z up, origin on
 /// the ground at the axle's centre).
@@ -64,30 +65,10 @@ fn rotate_about(p: &Vec3, origin: &Vec3, axis: &Vec3, angle: f64) -> Vec3 {
     origin + axis_rotation(axis, angle) * (p - origin)
 }
 
-/// Newton on a scalar function with a numerical derivative, from `x0`.
-fn newton(mut x: f64, f: impl Fn(f64) -> f64) -> f64 {
-    for _ in 0..50 {
-        let fx = f(x);
-        if fx.abs() < 1e-15 {
-            break;
-        }
-        let h = 1e-7;
-        let d = (f(x + h) - f(x - h)) / (2.0 * h);
-        if d.abs() < 1e-300 {
-            break;
-        }
-        let step = fx / d;
-        x -= step;
-        if step.abs() < 1e-15 {
-            break;
-        }
-    }
-    x
-}
-
 impl WishboneHardpoints {
     /// Solve the corner for the lower arm's rotation and the rack's travel (m, +y).
-    pub fn solve(&self, lower_angle: f64, rack_m: f64) -> WishbonePose {
+    pub fn solve(&self, lower_angle: f64, rack_m: f64) -> Result<WishbonePose, NewtonFailure> {
+        let settings = NewtonSettings::default();
         let lower_axis = (self.lower_pivot_rear - self.lower_pivot_front).normalize();
         let upper_axis = (self.upper_pivot_rear - self.upper_pivot_front).normalize();
         let lbj = rotate_about(
@@ -98,7 +79,9 @@ impl WishboneHardpoints {
         );
         let d_lu = (self.upper_ball_joint - self.lower_ball_joint).norm();
         let ubj_at = |a: f64| rotate_about(&self.upper_ball_joint, &self.upper_pivot_front, &upper_axis, a);
-        let upper_angle = newton(lower_angle * 0.5, |a| (ubj_at(a) - lbj).norm() - d_lu);
+        let upper_angle = newton(lower_angle * 0.5, 0.0, &settings, |a| {
+            (ubj_at(a) - lbj).norm() - d_lu
+        })?;
         let ubj = ubj_at(upper_angle);
         let k0 = (self.upper_ball_joint - self.lower_ball_joint).normalize();
         let k = (ubj - lbj).normalize();
@@ -107,10 +90,10 @@ impl WishboneHardpoints {
         let d_tie = (self.tie_rod_outer - self.tie_rod_inner).norm();
         let tro_at =
             |g: f64| lbj + axis_rotation(&k, g) * base * (self.tie_rod_outer - self.lower_ball_joint);
-        let gamma = newton(0.0, |g| (tro_at(g) - tri).norm() - d_tie);
+        let gamma = newton(0.0, 0.0, &settings, |g| (tro_at(g) - tri).norm() - d_tie)?;
         let upright = axis_rotation(&k, gamma) * base;
         let tro = tro_at(gamma);
-        WishbonePose {
+        Ok(WishbonePose {
             lower_ball_joint: lbj,
             upper_ball_joint: ubj,
             tie_rod_outer: tro,
@@ -120,7 +103,7 @@ impl WishboneHardpoints {
             upright,
             kingpin_rotation_rad: gamma,
             closure_residual_m: [(ubj - lbj).norm() - d_lu, (tro - tri).norm() - d_tie],
-        }
+        })
     }
 
     /// Front-view instant centre (y, z) of the upright at `pose`: where the lines of the

@@ -5,6 +5,8 @@
 use super::double_wishbone::WishboneHardpoints;
 use super::semi_trailing_arm::SemiTrailingHardpoints;
 use crate::math::Vec3;
+use crate::numerics::{newton, NewtonFailure, NewtonSettings};
+use crate::HandwheelError;
 
 /// What the linkage gives at one (travel, rack) point, left corner, axle frame.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -114,14 +116,18 @@ impl Grid {
 }
 
 impl KcTable {
-    fn build(travel: Grid, rack: Grid, solve: impl Fn(f64, f64) -> CornerKinematics) -> Self {
+    fn build(
+        travel: Grid,
+        rack: Grid,
+        solve: impl Fn(f64, f64) -> Result<CornerKinematics, HandwheelError>,
+    ) -> Result<Self, HandwheelError> {
         let mut values = Vec::with_capacity(travel.count * rack.count);
         for i in 0..travel.count {
             for j in 0..rack.count {
-                values.push(solve(travel.value(i), rack.value(j)).to_array());
+                values.push(solve(travel.value(i), rack.value(j))?.to_array());
             }
         }
-        Self {
+        Ok(Self {
             travel_min: travel.min,
             travel_step: travel.step,
             n_travel: travel.count,
@@ -129,18 +135,27 @@ impl KcTable {
             rack_step: rack.step,
             n_rack: rack.count,
             values,
-        }
+        })
     }
 
     /// The front double wishbone, solved on the grid.
-    pub fn double_wishbone(hp: &WishboneHardpoints, wheel_radius: f64, travel: Grid, rack: Grid) -> Self {
+    pub fn double_wishbone(
+        hp: &WishboneHardpoints,
+        wheel_radius: f64,
+        travel: Grid,
+        rack: Grid,
+    ) -> Result<Self, HandwheelError> {
         Self::build(travel, rack, |z, rack_m| {
             front_corner(hp, wheel_radius, z, rack_m)
         })
     }
 
     /// The rear semi-trailing arm, solved on the travel grid.
-    pub fn semi_trailing(hp: &SemiTrailingHardpoints, wheel_radius: f64, travel: Grid) -> Self {
+    pub fn semi_trailing(
+        hp: &SemiTrailingHardpoints,
+        wheel_radius: f64,
+        travel: Grid,
+    ) -> Result<Self, HandwheelError> {
         let rack = Grid {
             min: 0.0,
             step: 1.0,
@@ -197,26 +212,48 @@ impl KcTable {
     }
 }
 
+/// The suspension's data do not close at this travel: the Newton solve's failure, as a
+/// model-data error.
+fn not_closing(corner: &str, travel_m: f64, rack_m: f64, e: NewtonFailure) -> HandwheelError {
+    HandwheelError::Asset {
+        file: "car.toml".into(),
+        message: format!("the {corner} suspension at travel {travel_m} m, rack {rack_m} m: {e}"),
+    }
+}
+
+/// The lower arm's angle (rad) that puts the wheel centre at `target_m`: Newton on
+/// `height(angle)`, whose own solve may fail (the first such failure is the one reported).
+fn arm_angle_for_height(
+    target_m: f64,
+    height: impl Fn(f64) -> Result<f64, NewtonFailure>,
+) -> Result<f64, NewtonFailure> {
+    let inner = std::cell::Cell::new(None);
+    let outer = newton(0.0, target_m, &NewtonSettings::wheel_height(), |a| {
+        height(a).unwrap_or_else(|e| {
+            inner.set(inner.get().or(Some(e)));
+            f64::NAN
+        })
+    });
+    match (outer, inner.get()) {
+        (Ok(a), None) => Ok(a),
+        (_, Some(e)) | (Err(e), None) => Err(e),
+    }
+}
+
 /// Front corner at wheel-centre travel `travel_m` (bump +) and rack travel `rack_m`.
 pub fn front_corner(
     hp: &WishboneHardpoints,
     wheel_radius: f64,
     travel_m: f64,
     rack_m: f64,
-) -> CornerKinematics {
-    let target = hp.wheel_centre.z + travel_m;
+) -> Result<CornerKinematics, HandwheelError> {
+    let fail = |e| not_closing("front", travel_m, rack_m, e);
     // Outer Newton on the lower arm's angle for the wheel centre's height.
-    let mut a = 0.0;
-    for _ in 0..50 {
-        let f = hp.solve(a, rack_m).wheel_centre.z - target;
-        if f.abs() < 1e-14 {
-            break;
-        }
-        let h = 1e-7;
-        let d = (hp.solve(a + h, rack_m).wheel_centre.z - hp.solve(a - h, rack_m).wheel_centre.z) / (2.0 * h);
-        a -= f / d;
-    }
-    let pose = hp.solve(a, rack_m);
+    let a = arm_angle_for_height(hp.wheel_centre.z + travel_m, |a| {
+        hp.solve(a, rack_m).map(|p| p.wheel_centre.z)
+    })
+    .map_err(fail)?;
+    let pose = hp.solve(a, rack_m).map_err(fail)?;
     let (steer, camber, contact) = wheel_angles(&pose.wheel_centre, &pose.spin_axis, wheel_radius);
     let k = (pose.upper_ball_joint - pose.lower_ball_joint).normalize();
     // The kingpin axis meets the horizontal plane through the contact point.
@@ -228,7 +265,7 @@ pub fn front_corner(
         .abs()
         .max(pose.closure_residual_m[1].abs());
     let ic = hp.instant_centre(&pose);
-    CornerKinematics {
+    Ok(CornerKinematics {
         steer_rad: steer,
         camber_rad: camber,
         contact_y_m: contact.y,
@@ -238,25 +275,20 @@ pub fn front_corner(
         kingpin_rotation_rad: pose.kingpin_rotation_rad,
         roll_centre_height_m: roll_centre(&contact, ic, arm_slope),
         closure_residual_m: residual,
-    }
+    })
 }
 
 /// Rear corner at wheel-centre travel `travel_m` (bump +).
-pub fn rear_corner(hp: &SemiTrailingHardpoints, wheel_radius: f64, travel_m: f64) -> CornerKinematics {
-    let target = hp.wheel_centre.z + travel_m;
-    let mut a = 0.0;
-    for _ in 0..50 {
-        let f = hp.solve(a).wheel_centre.z - target;
-        if f.abs() < 1e-14 {
-            break;
-        }
-        let h = 1e-7;
-        let d = (hp.solve(a + h).wheel_centre.z - hp.solve(a - h).wheel_centre.z) / (2.0 * h);
-        a -= f / d;
-    }
+pub fn rear_corner(
+    hp: &SemiTrailingHardpoints,
+    wheel_radius: f64,
+    travel_m: f64,
+) -> Result<CornerKinematics, HandwheelError> {
+    let a = arm_angle_for_height(hp.wheel_centre.z + travel_m, |a| Ok(hp.solve(a).wheel_centre.z))
+        .map_err(|e| not_closing("rear", travel_m, 0.0, e))?;
     let pose = hp.solve(a);
     let (steer, camber, contact) = wheel_angles(&pose.wheel_centre, &pose.spin_axis, wheel_radius);
-    CornerKinematics {
+    Ok(CornerKinematics {
         steer_rad: steer,
         camber_rad: camber,
         contact_y_m: contact.y,
@@ -267,5 +299,5 @@ pub fn rear_corner(hp: &SemiTrailingHardpoints, wheel_radius: f64, travel_m: f64
         roll_centre_height_m: roll_centre(&contact, hp.instant_centre(&pose), 0.0),
         closure_residual_m: (pose.wheel_centre - hp.pivot_inner).norm()
             - (hp.wheel_centre - hp.pivot_inner).norm(),
-    }
+    })
 }

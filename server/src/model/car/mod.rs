@@ -171,8 +171,8 @@ impl CarModel {
         };
         let t = &f.tyre;
         let radius = super::positive("car.toml", "tyre.rolling_radius_m", t.rolling_radius_m)?;
-        let front_table = KcTable::double_wishbone(&front_hardpoints, radius, TRAVEL_GRID, RACK_GRID);
-        let rear_table = KcTable::semi_trailing(&rear_hardpoints, radius, TRAVEL_GRID);
+        let front_table = KcTable::double_wishbone(&front_hardpoints, radius, TRAVEL_GRID, RACK_GRID)?;
+        let rear_table = KcTable::semi_trailing(&rear_hardpoints, radius, TRAVEL_GRID)?;
         let tyre = |c: f64| FialaParams {
             cornering_stiffness_n_per_rad: c,
             longitudinal_stiffness_n: t.longitudinal_stiffness_n,

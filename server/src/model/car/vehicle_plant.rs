@@ -6,6 +6,7 @@ use super::chassis::{
 };
 use super::CarModel;
 use crate::model::plant::{CarPose, Plant, WheelAccel};
+use crate::numerics::rk4;
 use crate::HandwheelError;
 
 #[derive(Debug, Clone)]
@@ -50,27 +51,21 @@ impl VehiclePlant {
     /// One RK4 step with the steering wheel moving linearly from `theta_start` to `theta_end`.
     pub fn step(&mut self, dt: f64, theta_start: f64, theta_end: f64) {
         let rate = (theta_end - theta_start) / dt;
-        let f = |s: &CarState, frac: f64| {
-            evaluate(
-                &self.car,
-                s,
-                theta_start + rate * frac * dt,
-                rate,
-                self.speed_set_m_s,
-                self.gravity_m_s2,
+        let derivative = |t: f64, s: &CarState| {
+            Ok::<_, std::convert::Infallible>(
+                evaluate(
+                    &self.car,
+                    s,
+                    theta_start + rate * t,
+                    rate,
+                    self.speed_set_m_s,
+                    self.gravity_m_s2,
+                )
+                .derivative,
             )
-            .derivative
         };
-        let add =
-            |s: &CarState, k: &CarState, h: f64| -> CarState { std::array::from_fn(|i| s[i] + h * k[i]) };
-        let s0 = self.state;
-        let k1 = f(&s0, 0.0);
-        let k2 = f(&add(&s0, &k1, 0.5 * dt), 0.5);
-        let k3 = f(&add(&s0, &k2, 0.5 * dt), 0.5);
-        let k4 = f(&add(&s0, &k3, dt), 1.0);
-        for i in 0..N_STATE {
-            self.state[i] = s0[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        let Ok(next) = rk4(&self.state, dt, derivative);
+        self.state = next;
     }
 }
 
@@ -96,34 +91,22 @@ impl Plant for VehiclePlant {
         theta_dot: f64,
         accel: &mut WheelAccel<'_>,
     ) -> Result<(f64, f64), HandwheelError> {
-        let stage = |s: &CarState, th: f64, thd: f64| {
-            evaluate(&self.car, s, th, thd, self.speed_set_m_s, self.gravity_m_s2)
+        // The coupled state: the car's, then the wheel's angle and rate.
+        let mut y = [0.0; N_STATE + 2];
+        y[..N_STATE].copy_from_slice(&self.state);
+        (y[N_STATE], y[N_STATE + 1]) = (theta, theta_dot);
+        let derivative = |t: f64, y: &[f64; N_STATE + 2]| {
+            let car: &CarState = y[..N_STATE].try_into().expect("the car's part");
+            let (th, thd) = (y[N_STATE], y[N_STATE + 1]);
+            let e = evaluate(&self.car, car, th, thd, self.speed_set_m_s, self.gravity_m_s2);
+            let mut d = [0.0; N_STATE + 2];
+            d[..N_STATE].copy_from_slice(&e.derivative);
+            (d[N_STATE], d[N_STATE + 1]) = (thd, accel(t, th, thd, e.steer_torque_nm)?);
+            Ok::<_, HandwheelError>(d)
         };
-        let add =
-            |s: &CarState, k: &CarState, f: f64| -> CarState { std::array::from_fn(|i| s[i] + f * k[i]) };
-        let s0 = self.state;
-        let e1 = stage(&s0, theta, theta_dot);
-        let a1 = accel(0.0, theta, theta_dot, e1.steer_torque_nm)?;
-        let (th2, v2) = (theta + 0.5 * h * theta_dot, theta_dot + 0.5 * h * a1);
-        let s2 = add(&s0, &e1.derivative, 0.5 * h);
-        let e2 = stage(&s2, th2, v2);
-        let a2 = accel(0.5 * h, th2, v2, e2.steer_torque_nm)?;
-        let (th3, v3) = (theta + 0.5 * h * v2, theta_dot + 0.5 * h * a2);
-        let s3 = add(&s0, &e2.derivative, 0.5 * h);
-        let e3 = stage(&s3, th3, v3);
-        let a3 = accel(0.5 * h, th3, v3, e3.steer_torque_nm)?;
-        let (th4, v4) = (theta + h * v3, theta_dot + h * a3);
-        let s4 = add(&s0, &e3.derivative, h);
-        let e4 = stage(&s4, th4, v4);
-        let a4 = accel(h, th4, v4, e4.steer_torque_nm)?;
-        let (k1, k2, k3, k4) = (&e1.derivative, &e2.derivative, &e3.derivative, &e4.derivative);
-        for i in 0..N_STATE {
-            self.state[i] = s0[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        Ok((
-            theta + h / 6.0 * (theta_dot + 2.0 * v2 + 2.0 * v3 + v4),
-            theta_dot + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
-        ))
+        let y = rk4(&y, h, derivative)?;
+        self.state.copy_from_slice(&y[..N_STATE]);
+        Ok((y[N_STATE], y[N_STATE + 1]))
     }
 
     fn mpc_state(&self) -> [f64; 4] {
