@@ -164,24 +164,25 @@ fn web() -> Result<PathBuf> {
     Ok(out)
 }
 
-/// The studio runs the `handwheel` binary of the tests' build (the dev profile, which
-/// optimises every crate at level 2): `cargo xtask studio` after `cargo xtask test`, or
-/// the other way round, builds only what the other did not (a release build of its own
-/// took 16 more minutes).
+/// The studio runs the `handwheel` binary of the tests' build. `cargo build --workspace
+/// --bins --tests` resolves every crate's features as `cargo test --workspace` does (the
+/// viewer's and the dev-dependencies' included) and builds the same units in the same
+/// profile (dev, every crate optimised at level 2), so `cargo xtask studio` after `cargo
+/// xtask test`, or the other way round, compiles nothing the other has built. (`cargo run
+/// -p handwheel` resolves features for one package and recompiled 112 crates after the
+/// tests; a release build of its own took 16 minutes more.)
 fn studio(serve_args: &[String]) -> Result<()> {
     let dir = web()?;
     run(Command::new(cargo())
         .current_dir(root())
-        .args([
-            "run",
-            "-p",
-            "handwheel",
-            "--bin",
-            "handwheel",
-            "--",
-            "serve",
-            "--viewer-dir",
-        ])
+        .args(["build", "--workspace", "--bins", "--tests"]))?;
+    let exe = target_dir()
+        .join("debug")
+        .join(format!("handwheel{}", std::env::consts::EXE_SUFFIX));
+    run(Command::new(exe)
+        .current_dir(root())
+        .arg("serve")
+        .arg("--viewer-dir")
         .arg(&dir)
         .args(serve_args))
 }
