@@ -23,19 +23,9 @@ const MUSCLES: [&str; 14] = [
     "ANC", "BRA", "BRD",
 ];
 
-#[test]
-fn run_writes_summary_and_timeseries() {
-    let out = scratch("run");
-    let status = bin()
-        .args(["run", "--duration", "2", "--out"])
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
-    let mut lines = csv.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let mut expected = vec![
+/// The header of design.md's timeseries.csv, exactly.
+fn expected_header() -> Vec<String> {
+    let mut expected: Vec<String> = [
         "t",
         "y_des",
         "y",
@@ -50,22 +40,17 @@ fn run_writes_summary_and_timeseries() {
         "wrist_fx",
         "wrist_fy",
         "wrist_fz",
-    ];
-    let forces: Vec<String> = MUSCLES.iter().map(|m| format!("f_{m}")).collect();
-    expected.extend(forces.iter().map(|s| s.as_str()));
-    expected.push("steer_torque");
-    assert_eq!(header, expected);
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
-        .collect();
-    assert_eq!(rows.len(), 200, "one row per 10 ms");
-    assert!(rows
-        .iter()
-        .all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite())));
-    assert!((rows[1][0] - rows[0][0] - 0.01).abs() < 1e-12);
+    ]
+    .map(String::from)
+    .to_vec();
+    expected.extend(MUSCLES.iter().map(|m| format!("f_{m}")));
+    expected.push("steer_torque".into());
+    expected
+}
 
-    let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+/// summary.json has every key of design.md, one peak force per muscle, and peak torques
+/// that are the CSV's.
+fn check_summary(summary: &serde_json::Value, rows: &[Vec<f64>]) {
     for key in [
         "scenario",
         "plant",
@@ -99,6 +84,32 @@ fn run_writes_summary_and_timeseries() {
             "{j}: {from_csv} vs {reported}"
         );
     }
+}
+
+#[test]
+fn run_writes_summary_and_timeseries() {
+    let out = scratch("run");
+    let status = bin()
+        .args(["run", "--duration", "2", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let csv = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, expected_header());
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse::<f64>().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 200, "one row per 10 ms");
+    assert!(rows
+        .iter()
+        .all(|r| r.len() == header.len() && r.iter().all(|v| v.is_finite())));
+    assert!((rows[1][0] - rows[0][0] - 0.01).abs() < 1e-12);
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    check_summary(&summary, &rows);
     // No temporary files are left behind.
     assert!(std::fs::read_dir(&out).unwrap().all(|e| !e
         .unwrap()

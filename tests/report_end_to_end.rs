@@ -58,21 +58,19 @@ fn png_ink(path: &Path) -> (u32, u32, f64, usize) {
     (info.width, info.height, ink as f64 / n as f64, colours.len())
 }
 
-#[test]
-fn report_draws_the_figures_and_checks_the_claims() {
-    let out = scratch("default");
-    let status = Command::new(env!("CARGO_BIN_EXE_handwheel"))
-        .args(["report", "--out"])
-        .arg(&out)
-        .status()
-        .unwrap();
-    assert!(status.success());
-    let report: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
-    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+/// The claim `id` of the report.
+fn claim<'a>(report: &'a serde_json::Value, id: &str) -> &'a serde_json::Value {
+    report["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["id"] == id)
+        .unwrap_or_else(|| panic!("claim {id}"))
+}
 
-    // Every figure: a 1400x900 PNG with axes, text and several coloured curves on it.
+/// Every figure: a 1400x900 PNG with axes, text and several coloured curves on it, linked
+/// from report.md and shown in report.html.
+fn check_figures(out: &Path, report: &serde_json::Value, md: &str, html: &str) {
     let figures = report["figures"].as_array().unwrap();
     assert_eq!(figures.len(), 6);
     for f in figures {
@@ -88,16 +86,12 @@ fn report_draws_the_figures_and_checks_the_claims() {
             "report.html shows {name}"
         );
     }
+}
 
-    // Every claim of Sec. 5, with numbers and a verdict, in report.md.
+/// Every claim of Sec. 5, with numbers and a verdict, in report.md.
+fn check_claims_listed(report: &serde_json::Value, md: &str) {
     let claims = report["claims"].as_array().unwrap();
     assert_eq!(claims.len(), 12);
-    let claim = |id: &str| {
-        claims
-            .iter()
-            .find(|c| c["id"] == id)
-            .unwrap_or_else(|| panic!("claim {id}"))
-    };
     for c in claims {
         let text = c["handwheel"].as_str().unwrap();
         assert!(text.chars().any(|ch| ch.is_ascii_digit()), "{text}");
@@ -107,36 +101,40 @@ fn report_draws_the_figures_and_checks_the_claims() {
         report["agreeing"].as_u64().unwrap() as usize,
         claims.iter().filter(|c| c["agrees"] == true).count()
     );
+}
 
-    // Recompute from the cases' CSVs: Fig. 8's wrist forces and joint torques.
-    let cases = out.join("cases");
+/// Recomputed from the lane-change cases' CSVs: Fig. 8's wrist forces and joint torques,
+/// and Fig. 6's path.
+fn check_lane_change_claims(cases: &Path, report: &serde_json::Value) {
     let react = read_csv(&cases.join("lane-change-reaction/timeseries.csv"));
     let torque = read_csv(&cases.join("lane-change-torque/timeseries.csv"));
     let wrist = ["wrist_fx", "wrist_fy", "wrist_fz"];
     let taus = ["tau_elbow", "tau_shoulder_z", "tau_shoulder_y"];
     let (f_r, f_t) = (peak_norm(&react, &wrist), peak_norm(&torque, &wrist));
     let (t_r, t_t) = (peak_norm(&react, &taus), peak_norm(&torque, &taus));
-    assert_eq!(claim("wrist_force")["agrees"], f_r / f_t < 0.8);
-    assert!(claim("wrist_force")["handwheel"]
+    assert_eq!(claim(report, "wrist_force")["agrees"], f_r / f_t < 0.8);
+    assert!(claim(report, "wrist_force")["handwheel"]
         .as_str()
         .unwrap()
         .starts_with(&format!("peak {f_r:.1} N vs {f_t:.1} N (ratio {:.2})", f_r / f_t)));
-    assert!(claim("joint_torque")["handwheel"]
+    assert!(claim(report, "joint_torque")["handwheel"]
         .as_str()
         .unwrap()
         .starts_with(&format!("peak {t_t:.2} N m (torque) vs {t_r:.2} N m (reaction)")));
-
-    // Fig. 6: the path; Fig. 11: the grip study, from the sine runs' CSVs.
     let e: Vec<f64> = react["y"]
         .iter()
         .zip(&react["y_des"])
         .map(|(a, b)| a - b)
         .collect();
     let rms = (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
-    assert!(claim("path")["handwheel"]
+    assert!(claim(report, "path")["handwheel"]
         .as_str()
         .unwrap()
         .starts_with(&format!("rms {rms:.3} m")));
+}
+
+/// Fig. 11: the grip study, recomputed from the sine runs' CSVs.
+fn check_grip_study(cases: &Path, report: &serde_json::Value, md: &str) {
     let grips = report["grip_study"].as_array().unwrap();
     assert!(grips.len() >= 3);
     let mut by_grip = Vec::new();
@@ -157,10 +155,29 @@ fn report_draws_the_figures_and_checks_the_claims() {
     let (low, high) = (by_grip[0], by_grip[by_grip.len() - 1]);
     assert!(high.0 > low.0 + 50.0, "the grips span more than 50 mm of height");
     assert_eq!(
-        claim("grip_load_transfer")["agrees"],
+        claim(report, "grip_load_transfer")["agrees"],
         high.2 < low.2 && high.1 > low.1
     );
     // The paper's direction (Fig. 11): a higher grip loads shoulder_z more, shoulder_y less.
-    assert_eq!(claim("grip_load_transfer")["agrees"], true);
+    assert_eq!(claim(report, "grip_load_transfer")["agrees"], true);
     assert!(md.contains("Does a higher grip move load from the vertical shoulder rotator"));
+}
+
+#[test]
+fn report_draws_the_figures_and_checks_the_claims() {
+    let out = scratch("default");
+    let status = Command::new(env!("CARGO_BIN_EXE_handwheel"))
+        .args(["report", "--out"])
+        .arg(&out)
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    check_figures(&out, &report, &md, &html);
+    check_claims_listed(&report, &md);
+    check_lane_change_claims(&out.join("cases"), &report);
+    check_grip_study(&out.join("cases"), &report, &md);
 }

@@ -42,9 +42,8 @@ const GRID: [&str; 6] = [
     "criterion=reaction,torque",
 ];
 
-#[test]
-fn a_grid_equals_single_runs_and_shards_merge_into_it() {
-    let dir = scratch("grid");
+/// The grid of [`GRID`] as one sweep with `--runs`, into `dir/whole`.
+fn whole_sweep(dir: &Path) -> PathBuf {
     let whole = dir.join("whole");
     assert!(bin()
         .arg("sweep")
@@ -55,6 +54,13 @@ fn a_grid_equals_single_runs_and_shards_merge_into_it() {
         .status()
         .unwrap()
         .success());
+    whole
+}
+
+#[test]
+fn a_grid_lists_its_runs_in_order_and_each_row_equals_the_single_run() {
+    let dir = scratch("grid");
+    let whole = whole_sweep(&dir);
     let (header, rows) = table(&whole.join("sweep.csv"));
     assert_eq!(&header[..3], ["index", "grip_deg", "criterion"]);
     assert_eq!(rows.len(), 4);
@@ -109,7 +115,12 @@ fn a_grid_equals_single_runs_and_shards_merge_into_it() {
         std::fs::read_to_string(whole.join("runs/1/timeseries.csv")).unwrap(),
         std::fs::read_to_string(single.join("timeseries.csv")).unwrap()
     );
-    // Three shards, merged, give the whole sweep.
+}
+
+#[test]
+fn three_shards_merge_into_the_whole_sweep_and_a_shard_twice_is_refused() {
+    let dir = scratch("shards");
+    let whole = whole_sweep(&dir);
     let shards = dir.join("shards");
     for k in 1..=3 {
         assert!(bin()
@@ -139,7 +150,6 @@ fn a_grid_equals_single_runs_and_shards_merge_into_it() {
         .unwrap()
         .success());
     assert_eq!(table(&merged), table(&whole.join("sweep.csv")));
-    // A shard twice is refused.
     let out = bin()
         .args(["sweep", "merge"])
         .args([&files[0], &files[0]])

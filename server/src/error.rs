@@ -3,23 +3,40 @@
 
 use thiserror::Error;
 
+/// Every error of the library.
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum HandwheelError {
     /// A parameter outside its allowed range, of the wrong type, or unknown.
     #[error("invalid value for `{field}`: {message}")]
-    InvalidParameter { field: String, message: String },
+    InvalidParameter {
+        /// The parameter, option or input that is bad.
+        field: String,
+        /// What is wrong with it, with the allowed range where there is one.
+        message: String,
+    },
     /// A model data file that does not parse or holds an impossible value.
     #[error("model data `{file}`: {message}")]
-    Asset { file: String, message: String },
+    Asset {
+        /// The data file (e.g. `arm.toml`).
+        file: String,
+        /// What is wrong with it.
+        message: String,
+    },
     /// Divergence, an unreachable pose or an optimisation that failed, at time `t_s`.
     #[error("numerical failure at t = {t_s:.3} s: {cause}")]
-    Numerical { t_s: f64, cause: String },
+    Numerical {
+        /// Simulated time of the failure (s).
+        t_s: f64,
+        /// What failed, and why.
+        cause: String,
+    },
     /// Reading or writing files.
     #[error("i/o: {0}")]
     Io(String),
 }
 
 impl HandwheelError {
+    /// A bad value for `field`: [`Self::InvalidParameter`].
     pub fn invalid(field: &str, message: impl Into<String>) -> Self {
         Self::InvalidParameter {
             field: field.to_string(),
@@ -27,6 +44,7 @@ impl HandwheelError {
         }
     }
 
+    /// A numerical failure at simulated time `t_s` (s): [`Self::Numerical`].
     pub fn numerical(t_s: f64, cause: impl Into<String>) -> Self {
         Self::Numerical {
             t_s,

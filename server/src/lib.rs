@@ -14,6 +14,8 @@
 //! Units are SI everywhere inside; degrees and millimetres appear only in the asset
 //! files and at the command line, converted once.
 
+#![warn(missing_docs)]
+
 pub mod choice;
 pub mod control;
 pub mod edges;

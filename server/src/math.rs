@@ -1,6 +1,8 @@
 //! Small 3D helpers shared by the model.
 
+/// A 3-vector (m, N, or whatever the name says), f64.
 pub type Vec3 = nalgebra::Vector3<f64>;
+/// A 3 x 3 matrix, f64.
 pub type Mat3 = nalgebra::Matrix3<f64>;
 
 /// Rotation about the z axis by `a` (right-handed).

@@ -87,45 +87,33 @@ fn signature_sum(v: &Value, title_part: &str) -> f64 {
 /// One browser at a time: the two share this machine's cores with the server's runs.
 static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
-fn drive(mode: &str) {
-    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
-    let viewer_dir = required_env("HANDWHEEL_VIEWER_DIR");
-    let tools = required_env("HANDWHEEL_BROWSER_TOOLS");
-    assert!(
-        Path::new("/usr/bin/chromium").exists(),
-        "no /usr/bin/chromium: run `cargo xtask test`"
-    );
-    assert!(
-        viewer_dir.join("handwheel_viewer_bg.wasm").is_file(),
-        "{}: no WASM viewer; `cargo xtask web` builds it",
-        viewer_dir.display()
-    );
-    let artifacts = Path::new(env!("CARGO_TARGET_TMPDIR"))
-        .join("browser-artifacts")
-        .join(mode);
-    let _ = std::fs::remove_dir_all(&artifacts);
-    std::fs::create_dir_all(&artifacts).unwrap();
-    let recordings = std::env::temp_dir().join(format!("handwheel-browser-{}-{mode}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&recordings);
-
+/// The real server on an ephemeral loopback port, serving the WASM viewer; the runtime
+/// must live as long as the page uses it.
+fn start_studio(viewer_dir: PathBuf, recordings: &Path) -> (tokio::runtime::Runtime, std::net::SocketAddr) {
     let runtime = tokio::runtime::Runtime::new().unwrap();
     let addr = runtime.block_on(async {
-        std::fs::create_dir_all(&recordings).unwrap();
+        std::fs::create_dir_all(recordings).unwrap();
         let state = Arc::new(
-            AppState::new(Model::paper().unwrap(), recordings.clone()).with_viewer_dir(Some(viewer_dir)),
+            AppState::new(Model::paper().unwrap(), recordings.to_path_buf())
+                .with_viewer_dir(Some(viewer_dir)),
         );
         let listener = tokio::net::TcpListener::bind("127.0.0.1:0").await.unwrap();
         let addr = listener.local_addr().unwrap();
         tokio::spawn(async move { axum::serve(without_nagle(listener), router(state)).await.unwrap() });
         addr
     });
+    (runtime, addr)
+}
 
+/// `studio.mjs` drives the page at `addr` in chromium (bounded to 300 s) and prints its
+/// findings as the last JSON line, which is returned and kept in `artifacts`.
+fn run_page_script(tools: &Path, addr: std::net::SocketAddr, artifacts: &Path, mode: &str) -> Value {
     let mut child = Command::new("node")
         .arg(tools.join("studio.mjs"))
         .arg(format!("http://{addr}/"))
-        .arg(&artifacts)
+        .arg(artifacts)
         .arg(mode)
-        .current_dir(&tools)
+        .current_dir(tools)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
         .spawn()
@@ -152,9 +140,42 @@ fn drive(mode: &str) {
     )
     .unwrap();
     eprintln!("{mode}: {}", serde_json::to_string_pretty(&result).unwrap());
-    assert!(result.get("failure").is_none(), "{mode}: {}", result["failure"]);
+    result
+}
 
-    // The backend the page reports is the one this browser was started for.
+fn drive(mode: &str) {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let viewer_dir = required_env("HANDWHEEL_VIEWER_DIR");
+    let tools = required_env("HANDWHEEL_BROWSER_TOOLS");
+    assert!(
+        Path::new("/usr/bin/chromium").exists(),
+        "no /usr/bin/chromium: run `cargo xtask test`"
+    );
+    assert!(
+        viewer_dir.join("handwheel_viewer_bg.wasm").is_file(),
+        "{}: no WASM viewer; `cargo xtask web` builds it",
+        viewer_dir.display()
+    );
+    let artifacts = Path::new(env!("CARGO_TARGET_TMPDIR"))
+        .join("browser-artifacts")
+        .join(mode);
+    let _ = std::fs::remove_dir_all(&artifacts);
+    std::fs::create_dir_all(&artifacts).unwrap();
+    let recordings = std::env::temp_dir().join(format!("handwheel-browser-{}-{mode}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&recordings);
+    let (_runtime, addr) = start_studio(viewer_dir, &recordings);
+    let result = run_page_script(&tools, addr, &artifacts, mode);
+    assert!(result.get("failure").is_none(), "{mode}: {}", result["failure"]);
+    check_backend(mode, &result);
+    let torque_before = check_first_run_and_grip_change(mode, &result, &artifacts);
+    check_replay(mode, &result, &artifacts, torque_before);
+    eprintln!("{mode}: screenshots in {}", artifacts.display());
+    let _ = std::fs::remove_dir_all(&recordings);
+}
+
+/// The backend the page reports is the one this browser was started for, and the viewer
+/// reported no error.
+fn check_backend(mode: &str, result: &Value) {
     let backend = result["backend"].as_str().unwrap();
     let expected = if mode == "webgpu" { "WebGPU" } else { "WebGL2" };
     assert!(backend.starts_with(expected), "{mode}: the page runs {backend}");
@@ -163,8 +184,12 @@ fn drive(mode: &str) {
         "{mode}: {}",
         result["viewerError"]
     );
+}
 
-    // The default run streamed all its frames, and the canvas shows a scene.
+/// The default run streamed all its frames and the canvas shows a scene; moving the grip
+/// and running gives a new picture and new plots; a bad grip's error is shown beside its
+/// control. Returns the first run's torque-plot signature.
+fn check_first_run_and_grip_change(mode: &str, result: &Value, artifacts: &Path) -> f64 {
     assert_eq!(result["firstRun"]["frames"], 1000);
     let (w, h, first) = decode(&artifacts.join("canvas_first.png"));
     let (colours, off) = pixel_stats(&first);
@@ -177,7 +202,6 @@ fn drive(mode: &str) {
         "{mode}: the canvas looks blank ({colours} colours, {off})"
     );
 
-    // Moving the grip and running: a new picture and new plots.
     let (_, _, after) = decode(&artifacts.join("canvas_after_grip.png"));
     let changed = differing_fraction(&first, &after);
     eprintln!(
@@ -204,8 +228,11 @@ fn drive(mode: &str) {
         error.chars().any(|c| c.is_ascii_digit()),
         "{mode}: error beside grip_deg: {error:?}"
     );
+    torque_before
+}
 
-    // The replay brings back every frame of the first run, and the same plots.
+/// The replay brings back every frame of the first run, and the same plots.
+fn check_replay(mode: &str, result: &Value, artifacts: &Path, torque_before: f64) {
     assert_eq!(result["replay"]["frames"], 1000);
     assert_eq!(result["replay"]["kind"], "replay");
     let replay_torque = signature_sum(&result["replaySignature"], "joint torques");
@@ -219,8 +246,6 @@ fn drive(mode: &str) {
         colours > 500 && off > 0.25,
         "{mode}: the replay's canvas looks blank"
     );
-    eprintln!("{mode}: screenshots in {}", artifacts.display());
-    let _ = std::fs::remove_dir_all(&recordings);
 }
 
 #[test]

@@ -197,17 +197,9 @@ async fn twenty_clients_run_at_once() {
     assert_eq!(names.len(), 20, "twenty independent recordings");
 }
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn bad_input_gets_clear_errors_while_a_good_run_completes() {
-    let server = start("bad").await;
-    let mut good = ws(&server).await;
-    send(
-        &mut good,
-        json!({"type": "run", "params": {"plant": "internal"}, "playback": {"mode": "paced", "factor": 5.0}}),
-    )
-    .await;
-
-    let cases: Vec<(Value, &str)> = vec![
+/// Bad client messages, each with the field its error must name.
+fn bad_messages() -> Vec<(Value, &'static str)> {
+    vec![
         (json!({"type": "run", "params": {"speed_m_s": 100}}), "speed_m_s"),
         (
             json!({"type": "run", "params": {"speed_m_s": "fast"}}),
@@ -262,7 +254,20 @@ async fn bad_input_gets_clear_errors_while_a_good_run_completes() {
         ),
         (json!({"type": "replay", "recording": "missing.rrd"}), "recording"),
         (json!({"type": "replay"}), "recording"),
-    ];
+    ]
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn bad_input_gets_clear_errors_while_a_good_run_completes() {
+    let server = start("bad").await;
+    let mut good = ws(&server).await;
+    send(
+        &mut good,
+        json!({"type": "run", "params": {"plant": "internal"}, "playback": {"mode": "paced", "factor": 5.0}}),
+    )
+    .await;
+
+    let cases = bad_messages();
     let mut bad = ws(&server).await;
     for (msg, field) in &cases {
         send(&mut bad, msg.clone()).await;

@@ -6,11 +6,14 @@
 //!   same JSON in both builds): the arm, its muscles and the wheel ([`scene::arm`]), the
 //!   road and the car ([`scene::road`]), the cameras ([`scene::camera`]);
 //! - [`renderer`]: the GPU side, each renderer in `src/renderer/NAME.rs` beside
-//!   `shaders/NAME.wgsl`, the shared WGSL in `shaders/common.wgsl` ([`shaders`]);
+//!   the top-level `shaders/NAME.wgsl`, the shared WGSL in `shaders/common.wgsl`
+//!   ([`shaders`]);
 //! - [`viewer::Viewer`]: one frame is a short pipeline: build the instances, upload, draw
 //!   each view into its viewport, resolve;
 //! - the edges: [`offscreen`] (PNG snapshots of a recording, native) and `web`
 //!   (wasm-bindgen API for the page).
+
+#![warn(missing_docs)]
 
 pub mod renderer;
 pub mod scene;
@@ -29,7 +32,12 @@ pub mod web;
 pub enum ViewerError {
     /// Bad input from a user or a message: the field and what is allowed.
     #[error("{field}: {message}")]
-    Invalid { field: String, message: String },
+    Invalid {
+        /// The field at fault.
+        field: String,
+        /// What is wrong with it and what is allowed.
+        message: String,
+    },
     /// No adapter, device or surface.
     #[error("graphics: {0}")]
     Gpu(String),
@@ -39,6 +47,7 @@ pub enum ViewerError {
 }
 
 impl ViewerError {
+    /// A [`ViewerError::Invalid`] about `field`.
     pub fn invalid(field: &str, message: impl Into<String>) -> Self {
         Self::Invalid {
             field: field.to_string(),

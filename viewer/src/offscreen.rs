@@ -9,7 +9,9 @@ use crate::ViewerError;
 
 /// The offscreen colour format: sRGB, so the GPU encodes and the PNG holds sRGB.
 pub const FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// The largest side [`parse_size`] accepts (px).
 pub const MAX_SIDE_PX: u32 = 8192;
+/// The smallest side [`parse_size`] accepts (px).
 pub const MIN_SIDE_PX: u32 = 16;
 
 /// A headless device on the first adapter Vulkan offers (lavapipe on this machine), and a
@@ -66,7 +68,9 @@ pub fn parse_size(text: &str) -> Result<(u32, u32), ViewerError> {
 
 /// A texture to render into and a buffer to read it back through, for one size.
 pub struct Canvas {
+    /// The texture's width (px).
     pub width: u32,
+    /// The texture's height (px).
     pub height: u32,
     texture: wgpu::Texture,
     view: wgpu::TextureView,
@@ -75,6 +79,7 @@ pub struct Canvas {
 }
 
 impl Canvas {
+    /// The texture ([`FORMAT`], single-sampled) and read-back buffer for `width` x `height` px.
     pub fn new(ctx: &RenderContext, width: u32, height: u32) -> Self {
         let texture = ctx.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("offscreen"),

@@ -4,10 +4,12 @@
 /// (name, full source) of every shader, as the renderers create them.
 pub const ALL: [(&str, &str); 2] = [("mesh", MESH), ("legend", LEGEND)];
 
+/// The mesh shader: `common.wgsl` followed by `mesh.wgsl`.
 pub const MESH: &str = concat!(
     include_str!("../../shaders/common.wgsl"),
     include_str!("../../shaders/mesh.wgsl")
 );
+/// The legend shader: `common.wgsl` followed by `legend.wgsl`.
 pub const LEGEND: &str = concat!(
     include_str!("../../shaders/common.wgsl"),
     include_str!("../../shaders/legend.wgsl")

@@ -70,7 +70,9 @@ struct Attachments {
     msaa: Option<wgpu::TextureView>,
 }
 
+/// The scene's state and its renderers; [`Viewer::render`] draws one frame.
 pub struct Viewer {
+    /// The device, the target and the camera uniforms.
     pub ctx: RenderContext,
     mesh: MeshRenderer,
     legend: LegendRenderer,
@@ -79,11 +81,14 @@ pub struct Viewer {
     meta: Option<SceneMeta>,
     frames: Vec<SceneFrame>,
     current: usize,
+    /// Which views the target shows.
     pub view: View,
+    /// The arm view's orbit camera.
     pub orbit: Orbit,
 }
 
 impl Viewer {
+    /// A viewer on `ctx` with no run yet, showing [`View::Split`] from the default orbit.
     pub fn new(ctx: RenderContext) -> Self {
         let mesh = MeshRenderer::new(&ctx);
         let legend = LegendRenderer::new(&ctx);
@@ -134,6 +139,7 @@ impl Viewer {
         Ok(self.frames.len())
     }
 
+    /// How many frames there are so far.
     pub fn frame_count(&self) -> usize {
         self.frames.len()
     }
@@ -211,25 +217,9 @@ impl Viewer {
     pub fn render(&mut self, target: &wgpu::TextureView, width: u32, height: u32) {
         let (width, height) = (width.max(1), height.max(1));
         self.ensure_attachments(width, height);
-        for list in &mut self.instances {
-            list.clear();
-        }
         let (ports, n_ports) = viewports(self.view, width, height);
-        if let (Some(meta), Some(frame)) = (&self.meta, self.frames.get(self.current)) {
-            arm::build(meta, frame, &mut self.instances[ARM_SLOT]);
-            road::build(meta, &self.frames, self.current, &mut self.instances[ROAD_SLOT]);
-            for (slot, rect) in ports.iter().take(n_ports).flatten() {
-                let aspect = rect[2] as f32 / rect[3] as f32;
-                let camera = if *slot == ARM_SLOT {
-                    self.orbit.camera(aspect)
-                } else {
-                    chase(frame.car, aspect)
-                };
-                self.ctx.write_camera(*slot as u32, &camera);
-            }
-        }
+        self.build_scene(&ports[..n_ports]);
         self.mesh.upload(&self.ctx, &self.instances);
-
         let clear = if self.ctx.target.shader_encodes_srgb() {
             CLEAR_SRGB
         } else {
@@ -271,24 +261,50 @@ impl Viewer {
                 multiview_mask: None,
             });
             if self.meta.is_some() && !self.frames.is_empty() {
-                for (slot, [x, y, w, h]) in ports.iter().take(n_ports).flatten() {
-                    pass.set_viewport(*x as f32, *y as f32, *w as f32, *h as f32, 0.0, 1.0);
-                    pass.set_scissor_rect(*x, *y, *w, *h);
-                    pass.set_bind_group(
-                        0,
-                        &self.ctx.camera_group,
-                        &[RenderContext::camera_offset(*slot as u32)],
-                    );
-                    self.mesh.draw(&mut pass, *slot);
-                    if *slot == ARM_SLOT {
-                        self.legend.draw(&mut pass);
-                    }
-                }
+                self.draw_views(&mut pass, &ports[..n_ports]);
                 // wgpu's GL backend resolves the multisampled target with a blit that the
                 // scissor still clips: without this, WebGL2 showed only the last viewport.
                 pass.set_scissor_rect(0, 0, width, height);
             }
         }
         self.ctx.queue.submit([encoder.finish()]);
+    }
+
+    /// The instances of the shown frame, and each viewport's camera.
+    fn build_scene(&mut self, ports: &[Option<Viewport>]) {
+        for list in &mut self.instances {
+            list.clear();
+        }
+        let (Some(meta), Some(frame)) = (&self.meta, self.frames.get(self.current)) else {
+            return;
+        };
+        arm::build(meta, frame, &mut self.instances[ARM_SLOT]);
+        road::build(meta, &self.frames, self.current, &mut self.instances[ROAD_SLOT]);
+        for (slot, rect) in ports.iter().flatten() {
+            let aspect = rect[2] as f32 / rect[3] as f32;
+            let camera = if *slot == ARM_SLOT {
+                self.orbit.camera(aspect)
+            } else {
+                chase(frame.car, aspect)
+            };
+            self.ctx.write_camera(*slot as u32, &camera);
+        }
+    }
+
+    /// Each view into its viewport, the legend beside the arm.
+    fn draw_views(&self, pass: &mut wgpu::RenderPass<'_>, ports: &[Option<Viewport>]) {
+        for (slot, [x, y, w, h]) in ports.iter().flatten() {
+            pass.set_viewport(*x as f32, *y as f32, *w as f32, *h as f32, 0.0, 1.0);
+            pass.set_scissor_rect(*x, *y, *w, *h);
+            pass.set_bind_group(
+                0,
+                &self.ctx.camera_group,
+                &[RenderContext::camera_offset(*slot as u32)],
+            );
+            self.mesh.draw(pass, *slot);
+            if *slot == ARM_SLOT {
+                self.legend.draw(pass);
+            }
+        }
     }
 }

@@ -14,6 +14,8 @@ fn js(e: ViewerError) -> JsValue {
     JsValue::from_str(&e.to_string())
 }
 
+/// The viewer as the page sees it: one canvas, fed the WebSocket's `meta` and `frame`
+/// messages, drawn on request.
 #[wasm_bindgen]
 pub struct WebViewer {
     viewer: Viewer,
@@ -108,6 +110,7 @@ impl WebViewer {
         self.viewer.push_frame(frame).map_err(js)
     }
 
+    /// How many frames the viewer holds.
     pub fn frame_count(&self) -> usize {
         self.viewer.frame_count()
     }

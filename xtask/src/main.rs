@@ -62,8 +62,32 @@ fn target_dir() -> PathBuf {
     }
 }
 
-fn cargo() -> String {
+fn cargo_path() -> String {
     std::env::var("CARGO").unwrap_or_else(|_| "cargo".into())
+}
+
+/// A cargo command with the environment of a plain shell: without the variables that
+/// `cargo run` set for xtask itself (`CARGO_PKG_*`, `CARGO_MANIFEST_*`, ...). Some build
+/// scripts (ring's) track those, so with them every crate above such a script was built
+/// again between `cargo xtask test` and a plain `cargo clippy` or `cargo build`.
+fn cargo() -> Command {
+    let mut cmd = Command::new(cargo_path());
+    for (name, _) in std::env::vars_os() {
+        let name = name.to_string_lossy();
+        let set_by_cargo_run = name.starts_with("CARGO_PKG_")
+            || name.starts_with("CARGO_MANIFEST_")
+            || [
+                "CARGO_CRATE_NAME",
+                "CARGO_BIN_NAME",
+                "CARGO_PRIMARY_PACKAGE",
+                "OUT_DIR",
+            ]
+            .contains(&name.as_ref());
+        if set_by_cargo_run {
+            cmd.env_remove(name.as_ref());
+        }
+    }
+    cmd
 }
 
 fn run(cmd: &mut Command) -> Result<()> {
@@ -121,7 +145,7 @@ fn ensure_wasm_bindgen() -> Result<PathBuf> {
     // `--locked` fails for this crate from this registry; the version is pinned exactly.
     // `--force`: cargo's own record may say it is installed while the binary is gone or
     // another version.
-    run(Command::new(cargo()).args([
+    run(cargo().args([
         "install",
         "--force",
         "wasm-bindgen-cli",
@@ -143,7 +167,7 @@ fn web() -> Result<PathBuf> {
     ensure_wasm_target()?;
     let bindgen = ensure_wasm_bindgen()?;
     let target = target_dir();
-    run(Command::new(cargo()).current_dir(root()).args([
+    run(cargo().current_dir(root()).args([
         "build",
         "--release",
         "--lib",
@@ -173,7 +197,7 @@ fn web() -> Result<PathBuf> {
 /// tests; a release build of its own took 16 minutes more.)
 fn studio(serve_args: &[String]) -> Result<()> {
     let dir = web()?;
-    run(Command::new(cargo())
+    run(cargo()
         .current_dir(root())
         .args(["build", "--workspace", "--bins", "--tests"]))?;
     let exe = target_dir()
@@ -251,7 +275,7 @@ fn test(cargo_test_args: &[String]) -> Result<()> {
     ensure_packages()?;
     let browser_tools = ensure_npm()?;
     let viewer = web()?;
-    run(Command::new(cargo())
+    run(cargo()
         .current_dir(root())
         .args(["test", "--workspace"])
         .args(cargo_test_args)

@@ -20,10 +20,11 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::model::{N_JOINTS, N_MUSCLES};
+use crate::numerics::settings::{ActiveSetSettings, SolverSettings};
 use crate::numerics::Bound;
 
-/// Iterations before giving up (the caller then falls back to the reference solver).
-pub const MAX_ITERATIONS: usize = 100;
+/// The solver's tolerances and limits.
+const SETTINGS: ActiveSetSettings = SolverSettings::DEFAULT.active_set;
 
 /// The solution of one problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -170,10 +171,10 @@ pub fn solve_box_dual(
         iterations,
     };
     let mut s = at(a, &lambda);
-    for iteration in 1..=MAX_ITERATIONS {
+    for iteration in 1..=SETTINGS.max_iterations {
         let bounds: [Bound; N_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
         let (grad, norm) = gradient(a, t, r2, &lambda, &s);
-        if norm <= 1e-14 * scale {
+        if norm <= SETTINGS.gradient_tol * scale {
             return Some(done(lambda, s, iteration));
         }
         let d = kkt_step(a, &bounds, r2, &grad)?;
@@ -185,7 +186,7 @@ pub fn solve_box_dual(
             // Iterative refinement on the same active set removes that rounding.
             let (mut lambda, mut s) = (full, s_full);
             let (_, mut norm) = gradient(a, t, r2, &lambda, &s);
-            for _ in 0..3 {
+            for _ in 0..SETTINGS.refinement_steps {
                 let (g, _) = gradient(a, t, r2, &lambda, &s);
                 let Some(d) = kkt_step(a, &bounds, r2, &g) else {
                     break;
@@ -207,8 +208,8 @@ pub fn solve_box_dual(
         let mut step = 1.0;
         let (mut next, mut s_next) = (full, s_full);
         let mut accepted = false;
-        for _ in 0..30 {
-            if dual(a, t, r2, &next, &s_next) >= h0 + 1e-4 * step * slope {
+        for _ in 0..SETTINGS.max_halvings {
+            if dual(a, t, r2, &next, &s_next) >= h0 + SETTINGS.armijo * step * slope {
                 accepted = true;
                 break;
             }

@@ -9,7 +9,7 @@
 //! the KKT conditions, unique for a strictly convex problem, is returned.
 
 use crate::math::{Mat3, Vec3};
-use crate::numerics::Bound;
+use crate::numerics::{Bound, SolverSettings};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoxQpSolution {
@@ -23,7 +23,7 @@ pub struct BoxQpSolution {
 pub fn solve_box_qp3(p: &Mat3, c: &Vec3, limits: &Vec3) -> Option<BoxQpSolution> {
     let chol = p.cholesky()?;
     let x = chol.solve(&(-c));
-    let tol = 1e-12;
+    let tol = SolverSettings::DEFAULT.box_qp.kkt_tol;
     if (0..3).all(|j| x[j].abs() <= limits[j] * (1.0 + tol)) {
         return Some(BoxQpSolution {
             x,

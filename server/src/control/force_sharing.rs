@@ -22,27 +22,35 @@ use super::active_set::solve_box_dual;
 use super::qp::{DenseQp, QpFailure};
 use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
 use crate::model::{Model, N_JOINTS};
+use crate::numerics::settings::{ForceSharingSettings, SolverSettings};
 use crate::numerics::Bound;
 
 const N_VARS: usize = N_MUSCLES + N_JOINTS;
-/// Reserves above this (N m) trigger the second, well-scaled solve.
-const REFINE_ABOVE_NM: f64 = 1e-6;
+/// The solver's tolerances and limits.
+const SETTINGS: ForceSharingSettings = SolverSettings::DEFAULT.force_sharing;
 
+/// What force sharing (Eq. 6-8) needs of the model: the muscles' strengths and the
+/// reserve actuators' scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceSharingConfig {
+    /// Each muscle's maximal isometric force Fmax (N, Table 1).
     pub fmax_n: [f64; N_MUSCLES],
+    /// The reserve actuators' optimal torque (N m): the scale of their penalty, as OpenSim's.
     pub reserve_optimal_torque_nm: f64,
 }
 
 /// The shared forces.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceShare {
+    /// Each muscle's force (N), in Table 1's order.
     pub forces_n: [f64; N_MUSCLES],
+    /// The reserve actuators' torques (N m) where the muscles cannot make the joint torques.
     pub reserve_nm: [f64; N_JOINTS],
     /// Multipliers of `R f + tau_res = T` in the scaled problem (KKT checks).
     pub equality_multipliers: [f64; N_JOINTS],
-    /// Multipliers of `-a <= 0` and `a <= 1`.
+    /// Multipliers of `-a <= 0`.
     pub lower_multipliers: [f64; N_MUSCLES],
+    /// Multipliers of `a <= 1`.
     pub upper_multipliers: [f64; N_MUSCLES],
 }
 
@@ -68,6 +76,8 @@ crate::choice_enum! {
     }
 }
 
+/// Force sharing (Eq. 6-8): the joint torques shared among the muscles, built once per
+/// run, warm-started from the previous solve.
 pub struct ForceSharing {
     config: ForceSharingConfig,
     qp: DenseQp,
@@ -82,6 +92,7 @@ pub struct ForceSharing {
 }
 
 impl ForceSharing {
+    /// The solver for `config`, with the active-set solver.
     pub fn new(config: ForceSharingConfig) -> Self {
         // P = I (diagonal), c = 0; rows: R Fmax a + r_opt rho = T (dense in a), then the
         // bounds -a <= 0 and a <= 1 (one entry each).
@@ -119,10 +130,12 @@ impl ForceSharing {
         self
     }
 
+    /// Which solver shares the forces.
     pub fn solver(&self) -> SharingSolver {
         self.solver
     }
 
+    /// What it was built with.
     pub fn config(&self) -> &ForceSharingConfig {
         &self.config
     }
@@ -158,7 +171,7 @@ impl ForceSharing {
         self.lambda = first.lambda;
         let mut reserve_nm = first.reserve_nm;
         let mut last = first;
-        if reserve_nm.iter().any(|r| r.abs() > REFINE_ABOVE_NM) {
+        if reserve_nm.iter().any(|r| r.abs() > SETTINGS.refine_above_nm) {
             let rest: [f64; N_JOINTS] = std::array::from_fn(|j| tau[j] - reserve_nm[j]);
             let second = warm_or_cold(&rest, self.lambda_refine)?;
             self.lambda_refine = second.lambda;
@@ -211,7 +224,7 @@ impl ForceSharing {
         let mut out = raw;
         let mut lambda = nalgebra::Vector3::zeros();
         let mut consistent = false;
-        for _ in 0..10 {
+        for _ in 0..SETTINGS.polish_passes {
             let mut m = nalgebra::Matrix3::<f64>::identity() * (r_opt * r_opt);
             let mut rhs = nalgebra::Vector3::from(*tau);
             for i in 0..N_MUSCLES {
@@ -227,7 +240,7 @@ impl ForceSharing {
             };
             lambda = chol.solve(&rhs);
             // Two steps of iterative refinement: the reserve directions weigh r^2 only.
-            for _ in 0..2 {
+            for _ in 0..SETTINGS.refinement_steps {
                 let mut residual = rhs - m * lambda;
                 if !residual.iter().all(|v| v.is_finite()) {
                     residual = nalgebra::Vector3::zeros();
@@ -273,7 +286,7 @@ impl ForceSharing {
         let first = self.clarabel_polished(tau)?;
         let mut reserve_nm = first.reserve_nm;
         let mut last = first;
-        if reserve_nm.iter().any(|r| r.abs() > REFINE_ABOVE_NM) {
+        if reserve_nm.iter().any(|r| r.abs() > SETTINGS.refine_above_nm) {
             let rest: [f64; N_JOINTS] = std::array::from_fn(|j| tau[j] - reserve_nm[j]);
             let second = self.clarabel_polished(&rest)?;
             for (r, extra) in reserve_nm.iter_mut().zip(&second.reserve_nm) {

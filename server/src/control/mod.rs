@@ -3,8 +3,8 @@
 //! stretch reflex (Fig. 5). The two optimisations share one QP interface ([`qp`], clarabel, the reference);
 //! [`active_set`] and [`box_qp`] are the specialised solvers that run by default.
 
-pub mod active_set;
-pub mod box_qp;
+pub(crate) mod active_set;
+pub(crate) mod box_qp;
 pub mod force_sharing;
 pub mod mpc;
 pub mod qp;

@@ -14,12 +14,18 @@ use nalgebra::DMatrix;
 use crate::model::bicycle::{BicycleParams, Vec4};
 use crate::HandwheelError;
 
+/// The path-following MPC's settings (Eq. 1).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MpcConfig {
+    /// Prediction horizon np (intervals; 250 = 2.5 s at 10 ms).
     pub prediction_horizon: usize,
+    /// Control horizon nc (free moves; later moves hold the last).
     pub control_horizon: usize,
+    /// The control interval (s).
     pub interval_s: f64,
+    /// Weight on the lateral position error (1/m^2).
     pub q: f64,
+    /// Weight on the steering-wheel angle (1/rad^2).
     pub r: f64,
     /// How many of the nc moves are applied before re-solving (1 or nc).
     pub apply_moves: usize,
@@ -41,6 +47,8 @@ impl MpcConfig {
     }
 }
 
+/// The MPC of Eq. 1 on the linear bicycle (Appendix B): its gain is computed once, so a
+/// solve is two small matrix-vector products.
 pub struct Mpc {
     config: MpcConfig,
     /// Phi (np x 4): free response of y to the initial state.
@@ -56,6 +64,7 @@ pub struct Mpc {
 }
 
 impl Mpc {
+    /// The MPC for the bicycle `car` (at the run's speed) with `config`.
     pub fn new(car: &BicycleParams, config: MpcConfig) -> Result<Self, HandwheelError> {
         let (np, nc) = (config.prediction_horizon, config.control_horizon);
         if nc == 0 || nc > np {
@@ -97,6 +106,7 @@ impl Mpc {
         })
     }
 
+    /// What it was built with.
     pub fn config(&self) -> &MpcConfig {
         &self.config
     }

@@ -22,11 +22,18 @@ pub struct DenseQp {
     b: Vec<f64>,
 }
 
+/// clarabel's tolerances.
+const CLARABEL: crate::numerics::settings::ClarabelSettings =
+    crate::numerics::SolverSettings::DEFAULT.clarabel;
+
 /// Why a QP has no answer.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum QpFailure {
+    /// No point satisfies the constraints.
     Infeasible,
+    /// The objective has no lower bound on the feasible set.
     Unbounded,
+    /// The interior-point iterations stopped before the tolerances were met.
     NotConverged,
 }
 
@@ -96,11 +103,10 @@ impl DenseQp {
             verbose: false,
             presolve_enable: false,
             input_sparse_dropzeros: false,
-            // Tighter than the defaults (1e-8): reserve actuators make objectives of 1e9
-            // beside muscle costs of order 1, and both must come out right.
-            tol_gap_abs: 1e-10,
-            tol_gap_rel: 1e-10,
-            tol_feas: 1e-10,
+            // Tighter than the defaults: see `SolverSettings::DEFAULT`.
+            tol_gap_abs: CLARABEL.tol_gap_abs,
+            tol_gap_rel: CLARABEL.tol_gap_rel,
+            tol_feas: CLARABEL.tol_feas,
             ..DefaultSettings::default()
         };
         let mut cones = Vec::new();
@@ -125,6 +131,7 @@ impl DenseQp {
         }
     }
 
+    /// Number of variables.
     pub fn n(&self) -> usize {
         self.n
     }
@@ -137,6 +144,7 @@ impl DenseQp {
         self.p_values[k] = value;
     }
 
+    /// Set entry `i` of the linear term c.
     pub fn set_c(&mut self, i: usize, value: f64) {
         self.c[i] = value;
     }
@@ -149,6 +157,7 @@ impl DenseQp {
         self.a_values[k] = value;
     }
 
+    /// Set entry `row` of the constraints' right-hand side b.
     pub fn set_b(&mut self, row: usize, value: f64) {
         self.b[row] = value;
     }

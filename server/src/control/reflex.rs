@@ -8,6 +8,7 @@
 
 use crate::model::muscle_geometry::N_MUSCLES;
 
+/// The stretch reflex's gains (Fig. 5, Table 3), the same for every muscle, in SI.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReflexGains {
     /// N per m of length error.

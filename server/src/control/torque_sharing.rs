@@ -31,18 +31,29 @@ crate::choice_enum! {
     }
 }
 
+/// What torque sharing (Eq. 3-5) needs: the criterion, the weights, their units, the
+/// horizon, the arm's strength and the internal model's wheel (Eq. 2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorqueSharingConfig {
+    /// The effort index: wrist reaction (Eq. 4) or joint torques (Eq. 5).
     pub criterion: Criterion,
+    /// Weight on the predicted tracking error (Eq. 3), per `tracking_unit_rad` squared.
     pub w1: f64,
+    /// Weight on the effort index (Eq. 3), per unit of effort squared.
     pub w2: f64,
+    /// The unit the tracking error is measured in (rad; 1e-3: the weights are per mrad^2).
     pub tracking_unit_rad: f64,
+    /// The unit of the wrist reaction in Eq. 4 (N).
     pub reaction_unit_n: f64,
+    /// The unit of the joint torques in Eq. 5 (N m).
     pub torque_unit_nm: f64,
+    /// The forward-dynamics prediction's horizon h (s).
     pub horizon_s: f64,
+    /// The arm's strength |T_j| <= T_max_j (N m): shoulder_z, shoulder_y, elbow.
     pub torque_limits_nm: [f64; N_JOINTS],
     /// Eq. 2 of the internal model.
     pub k_sw_nm_per_rad: f64,
+    /// Damping of Eq. 2 (N m s/rad).
     pub c_sw_nm_s_per_rad: f64,
 }
 
@@ -73,13 +84,17 @@ impl TorqueSharingConfig {
 /// The torques chosen and what the internal model predicts they do.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorquePlan {
+    /// The joint torques (N m): shoulder_z, shoulder_y, elbow.
     pub tau_nm: [f64; N_JOINTS],
+    /// The wheel's acceleration the internal model predicts (rad/s^2).
     pub theta_ddot: f64,
+    /// The wheel's force on the forearm at the wrist the internal model predicts (N, torso frame).
     pub wrist_force_n: Vec3,
     /// Predicted tracking error at the horizon (rad).
     pub tracking_error_rad: f64,
 }
 
+/// Torque sharing (Eq. 3-5): a 3-variable box QP per control interval, built once per run.
 pub struct TorqueSharing {
     config: TorqueSharingConfig,
     qp: DenseQp,
@@ -89,6 +104,7 @@ pub struct TorqueSharing {
 }
 
 impl TorqueSharing {
+    /// The solver for `config`, with the specialised box QP.
     pub fn new(config: TorqueSharingConfig) -> Self {
         // |T_j| <= limit_j as T_j <= limit_j and -T_j <= limit_j.
         let mut qp = DenseQp::with_pattern(
@@ -118,6 +134,7 @@ impl TorqueSharing {
         self
     }
 
+    /// What it was built with.
     pub fn config(&self) -> &TorqueSharingConfig {
         &self.config
     }

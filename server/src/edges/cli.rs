@@ -16,6 +16,7 @@ use crate::sim::params::{params_json, ParamSpec};
 use crate::sim::{run, ParamsPatch, PlantKind, RunOutput, RunParams};
 use crate::HandwheelError;
 
+/// The command line of `handwheel`: one subcommand.
 #[derive(Debug, Parser)]
 #[command(
     name = "handwheel",
@@ -23,10 +24,12 @@ use crate::HandwheelError;
     about = "Musculoskeletal driver model: arm, muscles, MPC, steering"
 )]
 pub struct Cli {
+    /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The subcommands of `handwheel`.
 // Parsed once per process: the size of the `Run` variant does not matter.
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Subcommand)]
@@ -34,6 +37,7 @@ pub enum Command {
     /// Run one simulation and write summary.json and timeseries.csv to --out.
     #[command(allow_negative_numbers = true)]
     Run {
+        /// The run's parameters.
         #[command(flatten)]
         options: RunOptions,
         /// Output folder (created if missing).
@@ -47,6 +51,7 @@ pub enum Command {
     /// external_loads.xml + wheel_force.mot, joint_torques.sto, muscle_forces.sto.
     #[command(name = "export-opensim", allow_negative_numbers = true)]
     ExportOpensim {
+        /// The run's parameters.
         #[command(flatten)]
         options: RunOptions,
         /// Output folder (created if missing).
@@ -72,8 +77,10 @@ pub enum Command {
         subcommand_negates_reqs = true
     )]
     Sweep {
+        /// A subcommand of `sweep` (`merge`); without one the sweep itself runs.
         #[command(subcommand)]
         action: Option<SweepAction>,
+        /// The sweep's options, when no subcommand is given.
         #[command(flatten)]
         args: crate::edges::sweep_cli::SweepArgs,
     },
@@ -99,6 +106,7 @@ pub enum Command {
     /// Start the studio: the sim server on --addr (loopback by default).
     #[cfg(feature = "server")]
     Serve {
+        /// Address and port to listen on.
         #[arg(long, default_value = "127.0.0.1:8080")]
         addr: std::net::SocketAddr,
         /// Folder of the Rerun recordings.
@@ -135,6 +143,7 @@ pub enum Command {
     },
 }
 
+/// The subcommands of `handwheel sweep`.
 #[derive(Debug, Subcommand)]
 pub enum SweepAction {
     /// Join the CSV files of a sweep's shards into one (rows in index order).

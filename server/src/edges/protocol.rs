@@ -25,6 +25,8 @@ pub fn signals_of(record: &StepRecord) -> Vec<f64> {
     s
 }
 
+/// The names of the signals of [`signals_of`], in order: the CSV header, then `car_x`
+/// and `car_yaw`.
 pub fn signal_names(model: &Model) -> Vec<String> {
     let mut names = crate::edges::csv::header(model);
     names.push("car_x".into());
@@ -32,6 +34,8 @@ pub fn signal_names(model: &Model) -> Vec<String> {
     names
 }
 
+/// The [`Meta`] message that opens a run of `n_frames` frames: the arm's and the wheel's
+/// geometry, the parameters and the desired path, a point per metre.
 pub fn meta(model: &Model, params: &RunParams, n_frames: usize) -> Meta {
     let manoeuvre = Manoeuvre::from_file(params.scenario, &model.manoeuvres);
     let length = params.speed_m_s * params.duration_s + 40.0;

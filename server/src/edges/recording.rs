@@ -191,7 +191,9 @@ pub fn write_run(
 /// What a recording holds that a replay needs: the parameters and the signal rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RecordedRun {
+    /// The run's parameters.
     pub params: RunParams,
+    /// The run's summary, if the recording was finished with one.
     pub summary: Option<crate::sim::Summary>,
     /// Rows in time order, columns in `protocol::signal_names` order.
     pub rows: Vec<Vec<f64>>,

@@ -33,6 +33,7 @@ pub struct FrameColumns {
 const N_SPOKES: usize = 3;
 
 impl FrameColumns {
+    /// No frames yet, and one scalar series for each signal of `meta`.
     pub fn new(meta: &Meta) -> Self {
         Self {
             signal_paths: meta.signal_names.iter().map(|n| format!("signals/{n}")).collect(),

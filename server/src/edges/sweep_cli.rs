@@ -15,6 +15,7 @@ use crate::HandwheelError;
 /// The options of `handwheel sweep` (without `merge`).
 #[derive(Debug, Clone, clap::Args)]
 pub struct SweepArgs {
+    /// The parameters every run shares; the swept ones override them.
     #[command(flatten)]
     pub options: RunOptions,
     /// A swept parameter: NAME=V1,V2,... or NAME=START:STOP:COUNT (e.g. grip_deg=30:90:7).

@@ -10,9 +10,15 @@ use crate::HandwheelError;
 /// the centre of mass in the bone frame (x along the bone).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
+    /// Mass (kg).
     pub mass_kg: f64,
+    /// Length along the bone's x axis from the proximal joint centre (m).
     pub length_m: f64,
+    /// Distance of the centre of mass from the proximal joint centre along the bone's x
+    /// axis (m).
     pub com_from_proximal_m: f64,
+    /// Principal moments of inertia (xx, yy, zz) about the centre of mass in the bone frame
+    /// (kg m^2).
     pub inertia_com_kg_m2: Vec3,
 }
 
@@ -68,14 +74,21 @@ impl Segment {
 /// The arm: humerus, forearm (ulna + radius), hand; gravity.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmModel {
+    /// The humerus (upper arm), Table 2.
     pub humerus: Segment,
+    /// The forearm: Table 2's ulna and radius joined into one rigid body.
     pub forearm: Segment,
+    /// The hand, Table 2; it rides on the rim, so the wheel model carries its mass and
+    /// inertia.
     pub hand: Segment,
+    /// Gravitational acceleration, acting along torso -Z (m/s^2).
     pub gravity_m_s2: f64,
+    /// The unit of Table 2's inertia column as read here (kg m^2; see arm.toml).
     pub inertia_unit_kg_m2: f64,
 }
 
 impl ArmModel {
+    /// The arm of arm.toml, checked, with ulna and radius joined into the forearm.
     pub fn from_file(f: &ArmFile) -> Result<Self, HandwheelError> {
         let unit = positive("arm.toml", "inertia_unit_kg_m2", f.inertia_unit_kg_m2)?;
         let ulna = Segment::from_file("ulna", &f.ulna, unit)?;

@@ -15,9 +15,11 @@ use crate::math::{Mat3, Vec3};
 pub struct ForwardPass {
     /// Angular velocity and acceleration of humerus and forearm.
     pub omega: [Vec3; 2],
+    /// Angular acceleration of humerus and forearm in the torso frame (rad/s^2).
     pub alpha: [Vec3; 2],
     /// Linear acceleration of the two centres of mass, and of the wrist centre.
     pub com_acc: [Vec3; 2],
+    /// Linear acceleration of the wrist centre in the torso frame (m/s^2).
     pub wrist_acc: Vec3,
 }
 

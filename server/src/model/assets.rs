@@ -80,19 +80,6 @@ pub struct WheelFile {
 
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct BicycleFile {
-    pub cf_n_per_rad: f64,
-    pub cr_n_per_rad: f64,
-    pub mass_kg: f64,
-    pub yaw_inertia_kg_m2: f64,
-    pub lf_m: f64,
-    pub lr_m: f64,
-    pub steering_ratio: f64,
-    pub speed_m_s: f64,
-}
-
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct TimingFile {
     pub control_interval_s: f64,
     pub integration_step_s: f64,

@@ -6,38 +6,54 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use super::assets::BicycleFile;
 use super::positive;
 use crate::HandwheelError;
 
+/// A 4x4 matrix on the state `[v, r, y, psi]` (the system matrix A).
 pub type Mat4 = SMatrix<f64, 4, 4>;
+/// A 4-vector on the state `[v, r, y, psi]` (the state, or the input column B).
 pub type Vec4 = SVector<f64, 4>;
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Parameters of the linear single-track model (Appendix B, Table 4) in SI units, as
+/// bicycle.toml writes them.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BicycleParams {
+    /// Front cornering stiffness Cf, per tyre (N/rad); the axle has twice this.
     pub cf_n_per_rad: f64,
+    /// Rear cornering stiffness Cr, per tyre (N/rad); the axle has twice this.
     pub cr_n_per_rad: f64,
+    /// Vehicle mass M (kg).
     pub mass_kg: f64,
+    /// Yaw moment of inertia Iz about the centre of gravity (kg m^2).
     pub yaw_inertia_kg_m2: f64,
+    /// Distance lf from the centre of gravity to the front axle (m).
     pub lf_m: f64,
+    /// Distance lr from the centre of gravity to the rear axle (m).
     pub lr_m: f64,
+    /// Steering ratio Gr: steering-wheel angle over road-wheel angle (dimensionless).
     pub steering_ratio: f64,
+    /// Forward speed U the model is built for (m/s); Table 4's U0 unless [`Self::at_speed`]
+    /// changes it.
     pub speed_m_s: f64,
 }
 
 impl BicycleParams {
-    pub fn from_file(f: &BicycleFile) -> Result<Self, HandwheelError> {
-        let p = |n: &str, v: f64| positive("bicycle.toml", n, v);
-        Ok(Self {
-            cf_n_per_rad: p("cf_n_per_rad", f.cf_n_per_rad)?,
-            cr_n_per_rad: p("cr_n_per_rad", f.cr_n_per_rad)?,
-            mass_kg: p("mass_kg", f.mass_kg)?,
-            yaw_inertia_kg_m2: p("yaw_inertia_kg_m2", f.yaw_inertia_kg_m2)?,
-            lf_m: p("lf_m", f.lf_m)?,
-            lr_m: p("lr_m", f.lr_m)?,
-            steering_ratio: p("steering_ratio", f.steering_ratio)?,
-            speed_m_s: p("speed_m_s", f.speed_m_s)?,
-        })
+    /// These parameters, every one checked to be positive (bicycle.toml names the field).
+    pub fn validated(self) -> Result<Self, HandwheelError> {
+        for (name, value) in [
+            ("cf_n_per_rad", self.cf_n_per_rad),
+            ("cr_n_per_rad", self.cr_n_per_rad),
+            ("mass_kg", self.mass_kg),
+            ("yaw_inertia_kg_m2", self.yaw_inertia_kg_m2),
+            ("lf_m", self.lf_m),
+            ("lr_m", self.lr_m),
+            ("steering_ratio", self.steering_ratio),
+            ("speed_m_s", self.speed_m_s),
+        ] {
+            positive("bicycle.toml", name, value)?;
+        }
+        Ok(self)
     }
 
     /// The same car at another speed.

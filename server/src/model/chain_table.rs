@@ -59,19 +59,34 @@ pub struct ReducedChain {
     pub m_eff_kg_m2: f64,
     /// The bias torque without velocity, and its coefficient of thetadot^2 (N m, N m s^2).
     pub bias_0_nm: f64,
+    /// Coefficient b_2 of thetadot^2 in the bias torque (N m s^2).
     pub bias_2_nm_s2: f64,
     /// dq/dtheta.
     pub g: Vec3,
+    /// Length of each muscle, Table 1 order (m).
     pub lengths_m: [f64; N_MUSCLES],
     /// Moment arm of each muscle about the wheel axis (m): its torque on the wheel per N.
     pub wheel_moment_arms_m: [f64; N_MUSCLES],
 }
 
 impl ReducedChain {
-    /// From the full model at `theta` (the reference the table interpolates).
+    /// From the full model at `theta` (the reference the table interpolates), the wheel
+    /// alone.
     pub fn from_model(model: &Model, grip_rad: f64, theta: f64, elbow_wrap: bool) -> Option<Self> {
-        let moving = ChainState::new(model, grip_rad, theta, 1.0).ok()?;
-        let still = ChainState::new(model, grip_rad, theta, 0.0).ok()?;
+        Self::with_column(model, 0.0, grip_rad, theta, elbow_wrap)
+    }
+
+    /// From the full model at `theta`, the plant's steering column (`column_kg_m2`)
+    /// turning with the wheel.
+    pub fn with_column(
+        model: &Model,
+        column_kg_m2: f64,
+        grip_rad: f64,
+        theta: f64,
+        elbow_wrap: bool,
+    ) -> Option<Self> {
+        let moving = ChainState::with_column(model, column_kg_m2, grip_rad, theta, 1.0).ok()?;
+        let still = ChainState::with_column(model, column_kg_m2, grip_rad, theta, 0.0).ok()?;
         let geometry = MuscleGeometry::new(&model.muscles, &still.frames, elbow_wrap);
         Some(Self {
             m_eff_kg_m2: still.m_eff,
@@ -138,6 +153,8 @@ impl ReducedChain {
 pub struct ChainTable {
     grip_rad: f64,
     elbow_wrap: bool,
+    /// The plant's steering column turning with the wheel (kg m^2).
+    column_kg_m2: f64,
     spacing_rad: f64,
     nodes: Vec<Node>,
 }
@@ -154,11 +171,21 @@ impl ChainTable {
         Self {
             grip_rad,
             elbow_wrap,
+            column_kg_m2: 0.0,
             spacing_rad,
             nodes: vec![Node::Unknown; n],
         }
     }
 
+    /// The same table with the plant's steering column (kg m^2, reflected to the wheel)
+    /// turning with the wheel (builder; before any node is computed).
+    pub fn with_column(mut self, column_kg_m2: f64) -> Self {
+        self.column_kg_m2 = column_kg_m2;
+        self.nodes.fill(Node::Unknown);
+        self
+    }
+
+    /// Grid spacing of the table (rad).
     pub fn spacing_rad(&self) -> f64 {
         self.spacing_rad
     }
@@ -171,7 +198,13 @@ impl ChainTable {
     fn node(&mut self, model: &Model, k: usize) -> Option<&[f64; N_FIELDS]> {
         if let Node::Unknown = self.nodes[k] {
             let theta = -SPAN_RAD + k as f64 * self.spacing_rad;
-            self.nodes[k] = match ReducedChain::from_model(model, self.grip_rad, theta, self.elbow_wrap) {
+            self.nodes[k] = match ReducedChain::with_column(
+                model,
+                self.column_kg_m2,
+                self.grip_rad,
+                theta,
+                self.elbow_wrap,
+            ) {
                 Some(r) => Node::Known(r.to_fields()),
                 None => Node::Failed,
             };

@@ -24,17 +24,25 @@ use crate::math::{Mat3, Vec3};
 /// Everything the dynamics needs at one state (theta, thetadot).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainState {
+    /// Wheel angle (rad), positive anticlockwise as the driver sees it (a left turn).
     pub theta: f64,
+    /// Wheel rate (rad/s).
     pub theta_dot: f64,
+    /// The grip point on the rim and its derivatives with respect to theta.
     pub grip: GripPoint,
+    /// The arm's frames at q(theta).
     pub frames: ArmFrames,
+    /// Joint angles from inverse kinematics, chain order (rad).
     pub q: [f64; N_JOINTS],
+    /// Joint rates `G thetadot`, chain order (rad/s).
     pub qd: [f64; N_JOINTS],
     /// dq/dtheta.
     pub g: Vec3,
     /// d2q/dtheta2.
     pub h: Vec3,
+    /// Jacobian of the wrist centre with respect to q, torso frame (m/rad).
     pub jacobian: Mat3,
+    /// Inverse of the wrist Jacobian (rad/m).
     pub jacobian_inv: Mat3,
     /// M H thetadot^2 + b(q, qd): the arm's inverse dynamics at thetadd = 0.
     pub c0: Vec3,
@@ -42,6 +50,9 @@ pub struct ChainState {
     pub m_g: Vec3,
     /// Effective inertia about the wheel axis (kg m^2).
     pub m_eff: f64,
+    /// Inertia of wheel, hand and the plant's steering column about the wheel axis
+    /// (kg m^2): the wheel's part of `m_eff`.
+    pub wheel_inertia_kg_m2: f64,
     /// G.c0 + m_hand g p'_z: everything but tau and T_ext on the right-hand side.
     pub bias_nm: f64,
 }
@@ -49,6 +60,7 @@ pub struct ChainState {
 /// Why the chain cannot be evaluated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ChainFailure {
+    /// The wrist cannot be put on the grip point (inverse kinematics fails).
     Unreachable(IkFailure),
     /// The arm is straight (or folded): the wrist Jacobian is singular.
     SingularJacobian,
@@ -68,16 +80,23 @@ impl std::fmt::Display for ChainFailure {
 /// The kinematics of the closed chain at (theta, thetadot): pose, joint rates, Jacobian.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainKinematics {
+    /// The grip point on the rim and its derivatives with respect to theta.
     pub grip: GripPoint,
+    /// The arm's frames at q(theta).
     pub frames: ArmFrames,
+    /// Jacobian of the wrist centre with respect to q, torso frame (m/rad).
     pub jacobian: Mat3,
+    /// Inverse of the wrist Jacobian (rad/m).
     pub jacobian_inv: Mat3,
     /// dq/dtheta.
     pub g: Vec3,
+    /// Joint rates `G thetadot`, chain order (rad/s).
     pub qd: [f64; N_JOINTS],
 }
 
 impl ChainKinematics {
+    /// The kinematics at wheel angle `theta` (rad) and rate `theta_dot` (rad/s), grip angle
+    /// `grip_rad`.
     pub fn new(model: &Model, grip_rad: f64, theta: f64, theta_dot: f64) -> Result<Self, ChainFailure> {
         let grip = model.wheel.grip_point(grip_rad, theta);
         let q = inverse_kinematics(&model.arm, grip.position).map_err(ChainFailure::Unreachable)?;
@@ -101,7 +120,20 @@ impl ChainKinematics {
 }
 
 impl ChainState {
+    /// The chain with the wheel alone (no steering column behind it).
     pub fn new(model: &Model, grip_rad: f64, theta: f64, theta_dot: f64) -> Result<Self, ChainFailure> {
+        Self::with_column(model, 0.0, grip_rad, theta, theta_dot)
+    }
+
+    /// The chain with the plant's steering column (`column_kg_m2`, reflected to the wheel)
+    /// turning with the wheel.
+    pub fn with_column(
+        model: &Model,
+        column_kg_m2: f64,
+        grip_rad: f64,
+        theta: f64,
+        theta_dot: f64,
+    ) -> Result<Self, ChainFailure> {
         let arm = &model.arm;
         let wheel = &model.wheel;
         let ChainKinematics {
@@ -126,7 +158,8 @@ impl ChainState {
             &Vec3::zeros(),
             false,
         ));
-        let m_eff = wheel.inertia_with_hand_kg_m2() + g.dot(&m_g);
+        let wheel_inertia_kg_m2 = wheel.inertia_with_hand_and_column_kg_m2(column_kg_m2);
+        let m_eff = wheel_inertia_kg_m2 + g.dot(&m_g);
         let bias_nm = g.dot(&c0) + wheel.hand_mass_kg * arm.gravity_m_s2 * grip.tangent.z;
         Ok(Self {
             theta,
@@ -142,6 +175,7 @@ impl ChainState {
             c0,
             m_g,
             m_eff,
+            wheel_inertia_kg_m2,
             bias_nm,
         })
     }
@@ -178,7 +212,7 @@ impl ChainState {
         external_torque_nm: f64,
     ) -> f64 {
         let w = &model.wheel;
-        w.inertia_with_hand_kg_m2() * theta_ddot
+        self.wheel_inertia_kg_m2 * theta_ddot
             - (external_torque_nm
                 - w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.tangent.z
                 - self.grip.tangent.dot(wrist_force))
@@ -189,7 +223,7 @@ impl ChainState {
     pub fn energy(&self, model: &Model) -> f64 {
         let w = &model.wheel;
         kinetic_energy(&model.arm, &self.frames, &self.qd)
-            + 0.5 * w.inertia_with_hand_kg_m2() * self.theta_dot * self.theta_dot
+            + 0.5 * self.wheel_inertia_kg_m2 * self.theta_dot * self.theta_dot
             + potential_energy(&model.arm, &self.frames)
             + w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.position.z
     }

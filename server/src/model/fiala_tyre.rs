@@ -25,20 +25,26 @@ pub struct FialaParams {
     pub cornering_stiffness_n_per_rad: f64,
     /// Longitudinal slip stiffness C_kappa (N per unit slip).
     pub longitudinal_stiffness_n: f64,
+    /// Friction coefficient at zero combined slip (dimensionless).
     pub mu_max: f64,
+    /// Friction coefficient at full combined slip, `s = 1` (dimensionless).
     pub mu_min: f64,
     /// The width in Adams' aligning-moment formula (m).
     pub contact_width_m: f64,
     /// Relaxation lengths (m).
     pub relaxation_length_x_m: f64,
+    /// Lateral relaxation length sigma_y (m); the one above is the longitudinal sigma_x.
     pub relaxation_length_y_m: f64,
 }
 
 /// Forces and aligning moment in the contact frame (N, N, N m).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TyreForces {
+    /// Longitudinal force (N).
     pub fx_n: f64,
+    /// Lateral force (N).
     pub fy_n: f64,
+    /// Aligning moment (N m).
     pub mz_nm: f64,
 }
 
@@ -112,11 +118,14 @@ impl FialaParams {
 /// The slips of the contact patch, lagging the kinematic ones.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct LaggedSlip {
+    /// Lagged longitudinal slip kappa (dimensionless).
     pub kappa: f64,
+    /// Tangent of the lagged slip angle (dimensionless).
     pub tan_alpha: f64,
 }
 
 impl LaggedSlip {
+    /// The lagged slip angle (rad).
     pub fn alpha(&self) -> f64 {
         self.tan_alpha.atan()
     }

@@ -22,6 +22,7 @@ pub fn hanging_bone_frame() -> Mat3 {
 /// Every frame, joint axis and joint centre of one pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArmFrames {
+    /// Joint angles, chain order (rad).
     pub q: [f64; N_JOINTS],
     /// Humerus orientation (bone frame to torso frame).
     pub humerus: Mat3,
@@ -36,6 +37,7 @@ pub struct ArmFrames {
 }
 
 impl ArmFrames {
+    /// The frames of the pose `q` (rad, chain order).
     pub fn new(arm: &ArmModel, q: [f64; N_JOINTS]) -> Self {
         let r1 = rot_z(q[0]);
         let humerus = r1 * rot_y(-q[1]) * hanging_bone_frame();
@@ -78,7 +80,10 @@ impl ArmFrames {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum IkFailure {
     /// Farther than the arm's length, or nearer than |L1 - L2|.
-    OutOfReach { distance_m: f64 },
+    OutOfReach {
+        /// Distance from the shoulder centre to the wrist's target (m).
+        distance_m: f64,
+    },
     /// Straight above or below the shoulder, where shoulder_z is undefined.
     Singular,
 }

@@ -13,7 +13,7 @@
 
 pub mod arm;
 pub mod arm_dynamics;
-pub mod assets;
+pub(crate) mod assets;
 pub mod bicycle;
 pub mod car;
 pub mod chain_table;
@@ -37,17 +37,27 @@ pub const N_JOINTS: usize = 3;
 pub const JOINT_NAMES: [&str; N_JOINTS] = ["shoulder_z", "shoulder_y", "elbow"];
 /// Index of each coordinate in chain order.
 pub const SHOULDER_Z: usize = 0;
+/// Index of `shoulder_y` in chain order.
 pub const SHOULDER_Y: usize = 1;
+/// Index of `elbow` in chain order.
 pub const ELBOW: usize = 2;
 
 /// The whole model, read from `assets/model/`.
 #[derive(Debug, Clone)]
 pub struct Model {
+    /// The arm's segments and gravity (Table 2).
     pub arm: ArmModel,
+    /// The 14 muscles of Table 1 and the optional elbow wrap.
     pub muscles: MuscleSet,
+    /// The steering wheel and the hand on its rim (wheel.toml).
     pub wheel: WheelModel,
+    /// The linear single-track car of Appendix B, Table 4.
     pub bicycle: BicycleParams,
+    /// The controllers' defaults as read from control.toml (Table 3 and the choices the
+    /// paper leaves open).
     pub control: assets::ControlFile,
+    /// The default manoeuvres as read from manoeuvres.toml: the lane change and the
+    /// sinusoidal task.
     pub manoeuvres: assets::ManoeuvresFile,
     /// The high-fidelity car, its linkages solved into tables.
     pub car: car::CarModel,
@@ -59,14 +69,14 @@ impl Model {
         let arm_file: assets::ArmFile = assets::parse("arm.toml", assets::ARM_TOML)?;
         let muscles_file: assets::MusclesFile = assets::parse("muscles.toml", assets::MUSCLES_TOML)?;
         let wheel_file: assets::WheelFile = assets::parse("wheel.toml", assets::WHEEL_TOML)?;
-        let bicycle_file: assets::BicycleFile = assets::parse("bicycle.toml", assets::BICYCLE_TOML)?;
+        let bicycle: BicycleParams = assets::parse("bicycle.toml", assets::BICYCLE_TOML)?;
         let control: assets::ControlFile = assets::parse("control.toml", assets::CONTROL_TOML)?;
         let manoeuvres: assets::ManoeuvresFile = assets::parse("manoeuvres.toml", assets::MANOEUVRES_TOML)?;
         let arm = ArmModel::from_file(&arm_file)?;
         Ok(Self {
             muscles: MuscleSet::from_file(&muscles_file)?,
             wheel: WheelModel::from_file(&wheel_file, &arm_file.hand, arm.inertia_unit_kg_m2)?,
-            bicycle: BicycleParams::from_file(&bicycle_file)?,
+            bicycle: bicycle.validated()?,
             arm,
             control,
             manoeuvres,

@@ -19,8 +19,11 @@ pub const N_MUSCLES: usize = 14;
 /// The body a muscle point is fixed on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Body {
+    /// The torso, whose frame is the world frame.
     Torso,
+    /// The humerus.
     Humerus,
+    /// The forearm (ulna and radius as one rigid body).
     Forearm,
 }
 
@@ -59,25 +62,37 @@ impl Body {
 /// One muscle of Table 1.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Muscle {
+    /// Short name, as in Table 1 (for example `DELT`).
     pub name: String,
+    /// Anatomical name.
     pub full_name: String,
+    /// Maximum force (N), Table 1.
     pub fmax_n: f64,
+    /// The body the origin is fixed on.
     pub origin_body: Body,
+    /// Origin in the frame of `origin_body`, from its proximal joint (m), Table 1.
     pub origin_m: Vec3,
+    /// The body the insertion is fixed on.
     pub insertion_body: Body,
+    /// Insertion in the frame of `insertion_body`, from its proximal joint (m), Table 1.
     pub insertion_m: Vec3,
+    /// Whether the path wraps over the elbow cylinder when the wrap is on.
     pub wraps_elbow: bool,
 }
 
 /// The 14 muscles and the optional elbow wrap.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MuscleSet {
+    /// The muscles, in Table 1 order.
     pub muscles: Vec<Muscle>,
+    /// Whether the elbow wrap is on unless a run says otherwise.
     pub elbow_wrap_default: bool,
+    /// Radius of the elbow's wrapping cylinder (m).
     pub elbow_wrap_radius_m: f64,
 }
 
 impl MuscleSet {
+    /// The muscles of muscles.toml, checked, their coordinates converted from mm to m.
     pub fn from_file(f: &MusclesFile) -> Result<Self, HandwheelError> {
         if f.muscle.len() != N_MUSCLES {
             return Err(HandwheelError::Asset {
@@ -117,14 +132,17 @@ impl MuscleSet {
         })
     }
 
+    /// Maximum force of each muscle, Table 1 order (N).
     pub fn fmax(&self) -> [f64; N_MUSCLES] {
         std::array::from_fn(|i| self.muscles[i].fmax_n)
     }
 
+    /// Short name of each muscle, Table 1 order.
     pub fn names(&self) -> [&str; N_MUSCLES] {
         std::array::from_fn(|i| self.muscles[i].name.as_str())
     }
 
+    /// Index of the muscle with short name `name`, if there is one.
     pub fn index_of(&self, name: &str) -> Option<usize> {
         self.muscles.iter().position(|m| m.name == name)
     }
@@ -134,15 +152,20 @@ impl MuscleSet {
 /// each coordinate, and the points it passes (origin, tangent points if wrapped, insertion).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MusclePath {
+    /// Path length (m).
     pub length_m: f64,
+    /// Derivative of the length with respect to each coordinate, chain order (m/rad).
     pub dl_dq: [f64; N_JOINTS],
+    /// Points of the path in the torso frame (m); only the first `n_points` are used.
     pub points: [Vec3; 4],
+    /// How many of `points` the path has: 2 if straight, 4 if wrapped.
     pub n_points: usize,
 }
 
 /// Lengths and moment arms of all muscles at one pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MuscleGeometry {
+    /// The path of each muscle, Table 1 order.
     pub paths: [MusclePath; N_MUSCLES],
     /// Moment-arm matrix R (m), rows = coordinates (chain order), columns = muscles.
     pub moment_arms: [[f64; N_MUSCLES]; N_JOINTS],
@@ -163,6 +186,7 @@ impl MuscleGeometry {
         Self { paths, moment_arms }
     }
 
+    /// Length of each muscle, Table 1 order (m).
     pub fn lengths(&self) -> [f64; N_MUSCLES] {
         std::array::from_fn(|i| self.paths[i].length_m)
     }

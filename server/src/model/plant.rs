@@ -17,11 +17,15 @@ pub type WheelAccel<'a> = dyn FnMut(f64, f64, f64, f64) -> Result<f64, Handwheel
 /// Position and heading of the car on the road (m, m, rad), x along the road.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CarPose {
+    /// Distance along the road (m).
     pub x_m: f64,
+    /// Lateral position on the road (m).
     pub y_m: f64,
+    /// Heading relative to the road (rad).
     pub yaw_rad: f64,
 }
 
+/// What the steering wheel steers: the interface the closed loop drives.
 pub trait Plant: Send {
     /// Torque on the steering wheel from the car (N m), positive in the direction of a
     /// positive wheel angle, for the wheel at `theta` (rad) turning at `theta_dot`.
@@ -39,7 +43,9 @@ pub trait Plant: Send {
     ) -> Result<(f64, f64), HandwheelError>;
     /// The bicycle-model state the MPC measures: `[v, r, y, psi]`.
     fn mpc_state(&self) -> [f64; 4];
+    /// The car's pose on the road.
     fn pose(&self) -> CarPose;
+    /// The plant's name, as `--plant` spells it.
     fn name(&self) -> &'static str;
     /// Inertia the plant adds to the steering wheel's axis (column, pinion, rack), kg m^2.
     fn steering_inertia_kg_m2(&self) -> f64 {

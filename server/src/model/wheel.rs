@@ -15,10 +15,15 @@ use super::positive;
 use crate::math::Vec3;
 use crate::HandwheelError;
 
+/// The steering wheel in the torso frame, and the hand riding on its rim.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WheelModel {
+    /// Rim radius, from the centre to the grip (m).
     pub radius_m: f64,
+    /// Wheel centre in the torso frame (m).
     pub centre_m: Vec3,
+    /// Steering column inclination from the horizontal (rad); the axis points back at the
+    /// driver and up by this angle.
     pub column_tilt_rad: f64,
     /// Wheel alone, about its axis.
     pub inertia_kg_m2: f64,
@@ -26,12 +31,14 @@ pub struct WheelModel {
     pub grip_rad: f64,
     /// The hand riding on the rim: mass at the grip point, inertia about the axis.
     pub hand_mass_kg: f64,
+    /// The hand's inertia about the wheel axis, its Table 2 transverse inertia zz (kg m^2).
     pub hand_inertia_kg_m2: f64,
 }
 
 /// The grip point and its first two derivatives with respect to the wheel angle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GripPoint {
+    /// The grip point in the torso frame (m).
     pub position: Vec3,
     /// dp/dtheta (m/rad): the rim's tangent, times the radius.
     pub tangent: Vec3,
@@ -40,6 +47,8 @@ pub struct GripPoint {
 }
 
 impl WheelModel {
+    /// The wheel of wheel.toml (mm and degrees converted to m and rad) with the hand of
+    /// arm.toml, its inertia in `inertia_unit_kg_m2`.
     pub fn from_file(
         f: &WheelFile,
         hand: &SegmentFile,
@@ -83,7 +92,15 @@ impl WheelModel {
 
     /// Inertia of wheel + hand about the wheel's axis.
     pub fn inertia_with_hand_kg_m2(&self) -> f64 {
-        self.inertia_kg_m2 + self.hand_mass_kg * self.radius_m * self.radius_m + self.hand_inertia_kg_m2
+        self.inertia_with_hand_and_column_kg_m2(0.0)
+    }
+
+    /// Inertia of wheel + hand + whatever the plant's steering column adds (`column_kg_m2`,
+    /// reflected to the wheel) about the wheel's axis.
+    pub fn inertia_with_hand_and_column_kg_m2(&self, column_kg_m2: f64) -> f64 {
+        (self.inertia_kg_m2 + column_kg_m2)
+            + self.hand_mass_kg * self.radius_m * self.radius_m
+            + self.hand_inertia_kg_m2
     }
 
     /// The grip point at wheel angle `theta` for grip angle `grip_rad`.

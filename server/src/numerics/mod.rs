@@ -12,4 +12,4 @@ pub mod settings;
 pub use bound::Bound;
 pub use newton::{newton, NewtonFailure};
 pub use rk4::rk4;
-pub use settings::NewtonSettings;
+pub use settings::{NewtonSettings, SolverSettings};

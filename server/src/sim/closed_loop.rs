@@ -23,23 +23,49 @@ use crate::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RAD};
 use crate::model::closed_chain::{ChainFailure, ChainKinematics, ChainState};
 use crate::model::muscle_geometry::MuscleGeometry;
 use crate::model::plant::{InternalPlant, Plant};
-use crate::model::{Model, N_JOINTS, N_MUSCLES};
+use crate::model::{BicycleParams, Model, N_JOINTS, N_MUSCLES};
 use crate::HandwheelError;
 
-pub struct Simulation {
-    /// The model, with the plant's steering inertia added to the wheel's.
-    model: Model,
+/// One run of the closed loop, split as MuJoCo splits `mjModel` and `mjData`: the model
+/// is borrowed and never changed; the run's configuration is fixed when it starts; the
+/// state is what a step advances; the workspace holds the controllers, solvers and
+/// buffers, built once.
+pub struct Simulation<'m> {
+    model: &'m Model,
+    config: RunConfig,
+    state: LoopState,
+    work: Workspace,
+}
+
+/// What the run was asked for and what follows from it, fixed at the start.
+struct RunConfig {
     params: RunParams,
     grip_rad: f64,
+    /// The plant's steering column turning with the wheel (kg m^2, reflected to it).
+    column_kg_m2: f64,
     control_dt: f64,
     integration_dt: f64,
     substeps: usize,
     n_steps: usize,
-    step_index: usize,
     manoeuvre: Manoeuvre,
+}
+
+/// What a step advances (the plant's own state is in the plant).
+struct LoopState {
+    step_index: usize,
+    theta: f64,
+    theta_dot: f64,
+    theta_des: f64,
+    theta_des_rate: f64,
+    tau_ref_nm: [f64; N_JOINTS],
+    /// The next of the MPC's moves to apply.
+    next_move: usize,
+}
+
+/// The controllers, solvers, plant and buffers, built once.
+struct Workspace {
     mpc: Mpc,
     moves: Vec<f64>,
-    next_move: usize,
     torque_sharing: TorqueSharing,
     force_sharing: ForceSharing,
     command: MuscleCommand,
@@ -47,25 +73,25 @@ pub struct Simulation {
     /// The chain tabulated over the wheel angle (the integration's fast path); `None`:
     /// every stage evaluates the full model.
     table: Option<ChainTable>,
-    theta: f64,
-    theta_dot: f64,
-    theta_des: f64,
-    theta_des_rate: f64,
-    tau_ref_nm: [f64; N_JOINTS],
 }
 
 /// A run's records and summary; `failure` says why it stopped early, if it did (the
 /// records then hold everything up to that point).
 #[derive(Debug, Clone)]
 pub struct RunOutput {
+    /// The parameters it ran with.
     pub params: RunParams,
+    /// One record per control interval, from t = 0.
     pub records: Vec<StepRecord>,
+    /// Its summary figures (summary.json).
     pub summary: Summary,
+    /// Why it stopped early, if it did.
     pub failure: Option<HandwheelError>,
 }
 
-impl Simulation {
-    pub fn new(model: &Model, params: &RunParams) -> Result<Self, HandwheelError> {
+impl<'m> Simulation<'m> {
+    /// A run of `params` on `model`: every solver and buffer built here, once.
+    pub fn new(model: &'m Model, params: &RunParams) -> Result<Self, HandwheelError> {
         params.validate()?;
         let c = &model.control;
         let control_dt = c.timing.control_interval_s;
@@ -85,186 +111,200 @@ impl Simulation {
                 ..MpcConfig::from_model(model)
             },
         )?;
-        let sw = &c.steering_internal_model;
         let torque_sharing = TorqueSharing::new(TorqueSharingConfig::from_model(
             model,
             params.criterion,
             params.w1,
             params.w2,
         ));
-        let fmax_n = model.muscles.fmax();
         let force_sharing = ForceSharing::new(ForceSharingConfig::from_model(model));
-        let plant: Box<dyn Plant> = match params.plant {
-            PlantKind::Internal => Box::new(InternalPlant::new(
-                &car,
-                sw.k_sw_nm_per_rad,
-                sw.c_sw_nm_s_per_rad,
-                integration_dt,
-            )),
-            PlantKind::Vehicle => Box::new(VehiclePlant::new(
-                &model.car,
-                params.speed_m_s,
-                model.arm.gravity_m_s2,
-            )),
-        };
-        let mut model = model.clone();
-        model.wheel.inertia_kg_m2 += plant.steering_inertia_kg_m2();
-        let n_steps = (params.duration_s / control_dt).round().max(1.0) as usize;
+        let plant = build_plant(model, params, &car, integration_dt);
+        let column_kg_m2 = plant.steering_inertia_kg_m2();
         let moves = vec![0.0; c.mpc.control_horizon];
-        let next_move = moves.len();
-        let manoeuvre = Manoeuvre::from_file(params.scenario, &model.manoeuvres);
-        Ok(Self {
-            model,
+        let config = RunConfig {
             params: *params,
             grip_rad: params.grip_rad(),
+            column_kg_m2,
             control_dt,
             integration_dt,
             substeps,
-            n_steps,
+            n_steps: (params.duration_s / control_dt).round().max(1.0) as usize,
+            manoeuvre: Manoeuvre::from_file(params.scenario, &model.manoeuvres),
+        };
+        let state = LoopState {
             step_index: 0,
-            manoeuvre,
-            mpc,
-            moves,
-            next_move,
-            torque_sharing,
-            force_sharing,
-            command: MuscleCommand::new(reflex, fmax_n),
-            plant,
-            table: Some(ChainTable::new(
-                params.grip_rad(),
-                params.elbow_wrap,
-                DEFAULT_SPACING_RAD,
-            )),
             theta: 0.0,
             theta_dot: 0.0,
             theta_des: 0.0,
             theta_des_rate: 0.0,
             tau_ref_nm: [0.0; N_JOINTS],
+            next_move: moves.len(),
+        };
+        let work = Workspace {
+            mpc,
+            moves,
+            torque_sharing,
+            force_sharing,
+            command: MuscleCommand::new(reflex, model.muscles.fmax()),
+            plant,
+            table: Some(
+                ChainTable::new(params.grip_rad(), params.elbow_wrap, DEFAULT_SPACING_RAD)
+                    .with_column(column_kg_m2),
+            ),
+        };
+        Ok(Self {
+            model,
+            config,
+            state,
+            work,
         })
     }
 
     /// The same simulation with another solver for both sharing problems (builder).
     pub fn with_solver(mut self, solver: SharingSolver) -> Self {
-        self.torque_sharing = self.torque_sharing.with_solver(solver);
-        self.force_sharing = self.force_sharing.with_solver(solver);
+        self.work.torque_sharing = self.work.torque_sharing.with_solver(solver);
+        self.work.force_sharing = self.work.force_sharing.with_solver(solver);
         self
     }
 
     /// The same simulation evaluating the full chain model at every integration stage
     /// instead of its table (builder; the reference the table is tested against).
     pub fn with_exact_chain(mut self) -> Self {
-        self.table = None;
+        self.work.table = None;
         self
     }
 
     /// Solves that the specialised solvers handed to clarabel (torque, force sharing).
     pub fn solver_fallbacks(&self) -> (usize, usize) {
-        (self.torque_sharing.fallbacks, self.force_sharing.fallbacks)
+        (
+            self.work.torque_sharing.fallbacks,
+            self.work.force_sharing.fallbacks,
+        )
     }
 
+    /// The run's parameters.
     pub fn params(&self) -> &RunParams {
-        &self.params
+        &self.config.params
     }
 
+    /// Simulated time at the start of the next step (s).
     pub fn time_s(&self) -> f64 {
-        self.step_index as f64 * self.control_dt
+        self.state.step_index as f64 * self.config.control_dt
     }
 
     /// The integration step the run takes (s): `integration_step_s`, or shorter where the
     /// reflex needs it.
     pub fn integration_step_s(&self) -> f64 {
-        self.integration_dt
+        self.config.integration_dt
     }
 
+    /// Control intervals in the whole run.
     pub fn n_steps(&self) -> usize {
-        self.n_steps
+        self.config.n_steps
     }
 
+    /// Whether every interval has been stepped.
     pub fn is_done(&self) -> bool {
-        self.step_index >= self.n_steps
+        self.state.step_index >= self.config.n_steps
     }
 
     /// Desired muscle lengths and rates at the pose of the MPC's command.
     fn update_desired_lengths(&mut self, t: f64) -> Result<(), HandwheelError> {
+        let (cfg, st) = (&self.config, &self.state);
+        let command = &mut self.work.command;
         if let Some(r) = self
+            .work
             .table
             .as_mut()
-            .and_then(|tb| tb.at(&self.model, self.theta_des))
+            .and_then(|tb| tb.at(self.model, st.theta_des))
         {
-            self.command.length_des_m = r.lengths_m;
-            self.command.velocity_des_m_s = r.lengthening_velocities(self.theta_des_rate);
+            command.length_des_m = r.lengths_m;
+            command.velocity_des_m_s = r.lengthening_velocities(st.theta_des_rate);
             return Ok(());
         }
-        let desired = ChainKinematics::new(&self.model, self.grip_rad, self.theta_des, self.theta_des_rate)
-            .map_err(|e| chain_error(t, self.theta_des, self.params.grip_deg, e))?;
-        let geometry = MuscleGeometry::new(&self.model.muscles, &desired.frames, self.params.elbow_wrap);
-        self.command.length_des_m = geometry.lengths();
-        self.command.velocity_des_m_s = geometry.lengthening_velocities(&desired.qd);
+        let desired = ChainKinematics::new(self.model, cfg.grip_rad, st.theta_des, st.theta_des_rate)
+            .map_err(|e| chain_error(t, st.theta_des, cfg.params.grip_deg, e))?;
+        let geometry = MuscleGeometry::new(&self.model.muscles, &desired.frames, cfg.params.elbow_wrap);
+        command.length_des_m = geometry.lengths();
+        command.velocity_des_m_s = geometry.lengthening_velocities(&desired.qd);
         Ok(())
-    }
-
-    fn chain(&self, t: f64, theta: f64, theta_dot: f64) -> Result<ChainState, HandwheelError> {
-        full_chain(&self.model, &self.params, t, theta, theta_dot)
     }
 
     /// The MPC's command for this interval (re-solving when the applied moves run out).
     fn update_command(&mut self) {
-        if self.next_move >= self.params.mpc_apply_moves {
-            let x0 = self.plant.mpc_state();
-            let x_now = self.plant.pose().x_m;
-            let step_m = self.params.speed_m_s * self.control_dt;
-            self.manoeuvre
-                .fill_preview(x_now + step_m, step_m, self.mpc.preview_mut());
-            let moves = self.mpc.solve(&x0);
-            self.moves.copy_from_slice(moves);
-            self.next_move = 0;
+        let (cfg, st, work) = (&self.config, &mut self.state, &mut self.work);
+        if st.next_move >= cfg.params.mpc_apply_moves {
+            let x0 = work.plant.mpc_state();
+            let x_now = work.plant.pose().x_m;
+            let step_m = cfg.params.speed_m_s * cfg.control_dt;
+            cfg.manoeuvre
+                .fill_preview(x_now + step_m, step_m, work.mpc.preview_mut());
+            let moves = work.mpc.solve(&x0);
+            work.moves.copy_from_slice(moves);
+            st.next_move = 0;
         }
-        let command = self.moves[self.next_move];
-        self.next_move += 1;
-        self.theta_des_rate = if self.step_index == 0 {
+        let command = work.moves[st.next_move];
+        st.next_move += 1;
+        st.theta_des_rate = if st.step_index == 0 {
             0.0
         } else {
-            (command - self.theta_des) / self.control_dt
+            (command - st.theta_des) / cfg.control_dt
         };
-        self.theta_des = command;
+        st.theta_des = command;
     }
 
-    /// Advance one control interval; returns the record of its start.
+    /// Advance one control interval; returns the record of its start. The named stages:
+    /// the MPC's command, the reflex's reference lengths, torque sharing, force sharing,
+    /// the record, then the forward dynamics over the interval.
     pub fn step(&mut self) -> Result<StepRecord, HandwheelError> {
         let t = self.time_s();
         self.update_command();
         self.update_desired_lengths(t)?;
+        let (chain, geometry) = self.share(t)?;
+        let record = self.record(t, &chain, &geometry)?;
+        self.integrate(t)?;
+        self.state.step_index += 1;
+        if !record.is_finite() {
+            return Err(HandwheelError::numerical(t, "a signal became non-finite"));
+        }
+        Ok(record)
+    }
 
-        // Torque sharing on the internal model, then force sharing.
-        let chain = self.chain(t, self.theta, self.theta_dot)?;
-        let plan = self
+    /// Torque sharing on the internal model, then force sharing: the interval's muscle
+    /// command. Returns the chain and the muscles' geometry at the interval's start.
+    fn share(&mut self, t: f64) -> Result<(ChainState, MuscleGeometry), HandwheelError> {
+        let (cfg, st, work) = (&self.config, &mut self.state, &mut self.work);
+        let chain = full_chain(self.model, cfg, t, st.theta, st.theta_dot)?;
+        let plan = work
             .torque_sharing
-            .solve(&chain, self.theta_des, self.theta_des_rate)
+            .solve(&chain, st.theta_des, st.theta_des_rate)
             .map_err(|e| HandwheelError::numerical(t, format!("torque sharing: {e}")))?;
-        self.tau_ref_nm = plan.tau_nm;
-        let geometry = MuscleGeometry::new(&self.model.muscles, &chain.frames, self.params.elbow_wrap);
-        let share = self
+        st.tau_ref_nm = plan.tau_nm;
+        let geometry = MuscleGeometry::new(&self.model.muscles, &chain.frames, cfg.params.elbow_wrap);
+        let share = work
             .force_sharing
             .solve(&geometry, &plan.tau_nm)
             .map_err(|e| HandwheelError::numerical(t, format!("force sharing: {e}")))?;
-        self.command.forces_ref_n = share.forces_n;
-        self.command.reserve_nm = share.reserve_nm;
+        work.command.forces_ref_n = share.forces_n;
+        work.command.reserve_nm = share.reserve_nm;
+        Ok((chain, geometry))
+    }
 
-        let record = self.record(t, &chain, &geometry)?;
-
-        // Forward dynamics of wheel, arm and plant over the interval.
-        let h = self.integration_dt;
-        for k in 0..self.substeps {
+    /// Forward dynamics of wheel, arm and plant over the interval that starts at `t`.
+    fn integrate(&mut self, t: f64) -> Result<(), HandwheelError> {
+        let (cfg, st, work) = (&self.config, &mut self.state, &mut self.work);
+        let h = cfg.integration_dt;
+        for k in 0..cfg.substeps {
             let dt0 = k as f64 * h;
             let mut stage = Stage {
-                model: &self.model,
-                table: &mut self.table,
-                command: &self.command,
-                params: &self.params,
+                model: self.model,
+                config: cfg,
+                table: &mut work.table,
+                command: &work.command,
             };
             let (theta1, theta_dot1) =
-                self.plant
-                    .step_with_wheel(h, self.theta, self.theta_dot, &mut |dt, th, thd, steer| {
+                work.plant
+                    .step_with_wheel(h, st.theta, st.theta_dot, &mut |dt, th, thd, steer| {
                         stage.accel(t + dt0 + dt, dt0 + dt, th, thd, steer)
                     })?;
             if !(theta1.is_finite() && theta_dot1.is_finite()) {
@@ -273,14 +313,10 @@ impl Simulation {
                     "the wheel's motion diverged (non-finite angle)",
                 ));
             }
-            self.theta = theta1;
-            self.theta_dot = theta_dot1;
+            st.theta = theta1;
+            st.theta_dot = theta_dot1;
         }
-        self.step_index += 1;
-        if !record.is_finite() {
-            return Err(HandwheelError::numerical(t, "a signal became non-finite"));
-        }
-        Ok(record)
+        Ok(())
     }
 
     fn record(
@@ -289,12 +325,13 @@ impl Simulation {
         chain: &ChainState,
         geometry: &MuscleGeometry,
     ) -> Result<StepRecord, HandwheelError> {
-        let drive = self.command.drive(chain, geometry, 0.0);
-        let steer_torque_nm = self.plant.steer_torque_nm(self.theta, self.theta_dot);
+        let (cfg, st, work) = (&self.config, &self.state, &self.work);
+        let drive = work.command.drive(chain, geometry, 0.0);
+        let steer_torque_nm = work.plant.steer_torque_nm(st.theta, st.theta_dot);
         let theta_ddot = chain.theta_ddot(&drive.tau_nm, steer_torque_nm);
         let force = chain.wrist_force(&drive.tau_nm, theta_ddot);
-        let dirs = self.model.wheel.grip_directions(self.grip_rad, self.theta);
-        let pose = self.plant.pose();
+        let dirs = self.model.wheel.grip_directions(cfg.grip_rad, st.theta);
+        let pose = work.plant.pose();
         let (mut anti, mut ago) = (0.0, 0.0);
         for j in 0..N_JOINTS {
             let net: f64 = (0..N_MUSCLES)
@@ -312,24 +349,24 @@ impl Simulation {
         Ok(StepRecord {
             t_s: t,
             x_m: pose.x_m,
-            y_des_m: self.manoeuvre.y_des(pose.x_m),
+            y_des_m: cfg.manoeuvre.y_des(pose.x_m),
             y_m: pose.y_m,
             yaw_rad: pose.yaw_rad,
-            theta_des_rad: self.theta_des,
-            theta_rad: self.theta,
-            theta_dot_rad_s: self.theta_dot,
+            theta_des_rad: st.theta_des,
+            theta_rad: st.theta,
+            theta_dot_rad_s: st.theta_dot,
             q_rad: chain.q,
             qd_rad_s: chain.qd,
             qdd_rad_s2: chain.qdd(theta_ddot).into(),
             theta_ddot_rad_s2: theta_ddot,
             tau_nm: drive.tau_nm,
-            tau_ref_nm: self.tau_ref_nm,
+            tau_ref_nm: st.tau_ref_nm,
             wrist_force_n: [force.dot(&dirs[0]), force.dot(&dirs[1]), force.dot(&dirs[2])],
             wrist_force_torso_n: force.into(),
             wrist_position_m: chain.frames.wrist.into(),
             forces_n: drive.forces_n,
-            forces_ref_n: self.command.forces_ref_n,
-            reserve_nm: self.command.reserve_nm,
+            forces_ref_n: work.command.forces_ref_n,
+            reserve_nm: work.command.reserve_nm,
             steer_torque_nm,
             antagonist_moment_nm: anti,
             agonist_moment_nm: ago,
@@ -356,16 +393,40 @@ fn substeps_per_interval(model: &Model, params: &RunParams, reflex: &ReflexGains
     (timing.control_interval_s / step - 1e-9).ceil().max(1.0) as usize
 }
 
+/// What the wheel steers: the high-fidelity car, or the bicycle `car` with the wheel of
+/// Eq. 2 (integrated at the run's step).
+fn build_plant(
+    model: &Model,
+    params: &RunParams,
+    car: &BicycleParams,
+    integration_dt: f64,
+) -> Box<dyn Plant> {
+    let sw = &model.control.steering_internal_model;
+    match params.plant {
+        PlantKind::Internal => Box::new(InternalPlant::new(
+            car,
+            sw.k_sw_nm_per_rad,
+            sw.c_sw_nm_s_per_rad,
+            integration_dt,
+        )),
+        PlantKind::Vehicle => Box::new(VehiclePlant::new(
+            &model.car,
+            params.speed_m_s,
+            model.arm.gravity_m_s2,
+        )),
+    }
+}
+
 /// The full model's chain at `(theta, theta_dot)`; a failure says when, where and why.
 fn full_chain(
     model: &Model,
-    params: &RunParams,
+    config: &RunConfig,
     t: f64,
     theta: f64,
     theta_dot: f64,
 ) -> Result<ChainState, HandwheelError> {
-    ChainState::new(model, params.grip_rad(), theta, theta_dot)
-        .map_err(|e| chain_error(t, theta, params.grip_deg, e))
+    ChainState::with_column(model, config.column_kg_m2, config.grip_rad, theta, theta_dot)
+        .map_err(|e| chain_error(t, theta, config.params.grip_deg, e))
 }
 
 fn chain_error(t: f64, theta: f64, grip_deg: f64, e: ChainFailure) -> HandwheelError {
@@ -382,9 +443,9 @@ fn chain_error(t: f64, theta: f64, grip_deg: f64, e: ChainFailure) -> HandwheelE
 /// `(theta, theta_dot)` under the interval's muscle command and the plant's torque.
 struct Stage<'a> {
     model: &'a Model,
+    config: &'a RunConfig,
     table: &'a mut Option<ChainTable>,
     command: &'a MuscleCommand,
-    params: &'a RunParams,
 }
 
 impl Stage<'_> {
@@ -403,10 +464,10 @@ impl Stage<'_> {
                 .command
                 .theta_ddot_reduced(&r, theta_dot, dt, steer_torque_nm));
         }
-        let chain = full_chain(self.model, self.params, t, theta, theta_dot)?;
+        let chain = full_chain(self.model, self.config, t, theta, theta_dot)?;
         Ok(self.command.theta_ddot_full(
             &self.model.muscles,
-            self.params.elbow_wrap,
+            self.config.params.elbow_wrap,
             &chain,
             dt,
             steer_torque_nm,

@@ -27,18 +27,27 @@ use crate::model::Model;
 use crate::sim::{Manoeuvre, Scenario};
 use crate::HandwheelError;
 
+/// The identified cornering stiffnesses beside Table 4's, and how well each bicycle
+/// predicts the car.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Identification {
+    /// Speed of the car (m/s).
     pub speed_m_s: f64,
+    /// Identified front cornering stiffness, per tyre (N/rad).
     pub cf_n_per_rad: f64,
+    /// Identified rear cornering stiffness, per tyre (N/rad).
     pub cr_n_per_rad: f64,
+    /// Table 4's front cornering stiffness, per tyre (N/rad).
     pub table4_cf_n_per_rad: f64,
+    /// Table 4's rear cornering stiffness, per tyre (N/rad).
     pub table4_cr_n_per_rad: f64,
     /// Fit residual, rms over the stacked (acceleration) equations (m/s^2, rad/s^2).
     pub fit_rms: f64,
     /// Lateral position of the bicycle against the car over the default lane change.
     pub lane_change_rms_error_m: f64,
+    /// The same for Table 4's bicycle (m).
     pub lane_change_rms_error_table4_m: f64,
+    /// The method, in words.
     pub method: &'static str,
 }
 
@@ -56,6 +65,47 @@ fn multisine(t: f64) -> f64 {
         .sum::<f64>()
         * MULTISINE_AMPLITUDE_RAD
         / n.sqrt()
+}
+
+/// The normal equations of a two-parameter linear least squares, `y = c1 x1 + c2 x2`,
+/// accumulated row by row.
+#[derive(Debug, Default)]
+struct NormalEquations {
+    a11: f64,
+    a12: f64,
+    a22: f64,
+    b1: f64,
+    b2: f64,
+    yy: f64,
+    rows: usize,
+}
+
+impl NormalEquations {
+    /// One row `y = c1 x1 + c2 x2`.
+    fn add_row(&mut self, c1: f64, c2: f64, y: f64) {
+        self.a11 += c1 * c1;
+        self.a12 += c1 * c2;
+        self.a22 += c2 * c2;
+        self.b1 += c1 * y;
+        self.b2 += c2 * y;
+        self.yy += y * y;
+        self.rows += 1;
+    }
+
+    /// `(x1, x2, rms residual)`, or `None` where the rows do not determine both.
+    fn solve(&self) -> Option<(f64, f64, f64)> {
+        let (a11, a12, a22, b1, b2) = (self.a11, self.a12, self.a22, self.b1, self.b2);
+        let det = a11 * a22 - a12 * a12;
+        if det.abs() < 1e-300 {
+            return None;
+        }
+        let x1 = (a22 * b1 - a12 * b2) / det;
+        let x2 = (a11 * b2 - a12 * b1) / det;
+        let residual =
+            (self.yy - 2.0 * (x1 * b1 + x2 * b2) + x1 * x1 * a11 + 2.0 * x1 * x2 * a12 + x2 * x2 * a22)
+                .max(0.0);
+        Some((x1, x2, (residual / self.rows.max(1) as f64).sqrt()))
+    }
 }
 
 /// Identify the per-tyre cornering stiffnesses of the car at `speed_m_s`.
@@ -79,9 +129,7 @@ pub fn identify(model: &Model, speed_m_s: f64) -> Result<Identification, Handwhe
         table4.lr_m,
         table4.steering_ratio,
     );
-    // Normal equations of the stacked least squares, 2 x 2.
-    let (mut a11, mut a12, mut a22, mut b1, mut b2, mut yy) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-    let mut rows = 0usize;
+    let mut fit = NormalEquations::default();
     let n_samples = (IDENTIFY_DURATION_S / sample).round() as usize;
     let mut theta = 0.0;
     for k in 0..n_samples {
@@ -96,18 +144,8 @@ pub fn identify(model: &Model, speed_m_s: f64) -> Result<Identification, Handwhe
             let lat = eval.derivative[V] + u * r; // lateral acceleration
             let yaw = eval.derivative[R];
             // Row 1: lat = (2 a_f / m) Cf + (2 a_r / m) Cr; row 2: yaw = (2 lf a_f / Iz) Cf - (2 lr a_r / Iz) Cr.
-            for (c1, c2, y) in [
-                (2.0 * a_f / m, 2.0 * a_r / m, lat),
-                (2.0 * lf * a_f / iz, -2.0 * lr * a_r / iz, yaw),
-            ] {
-                a11 += c1 * c1;
-                a12 += c1 * c2;
-                a22 += c2 * c2;
-                b1 += c1 * y;
-                b2 += c2 * y;
-                yy += y * y;
-                rows += 1;
-            }
+            fit.add_row(2.0 * a_f / m, 2.0 * a_r / m, lat);
+            fit.add_row(2.0 * lf * a_f / iz, -2.0 * lr * a_r / iz, yaw);
         }
         for j in 0..per_sample {
             let t0 = t + j as f64 * dt_sim;
@@ -122,17 +160,9 @@ pub fn identify(model: &Model, speed_m_s: f64) -> Result<Identification, Handwhe
             ));
         }
     }
-    let det = a11 * a22 - a12 * a12;
-    if det.abs() < 1e-300 {
-        return Err(HandwheelError::numerical(
-            IDENTIFY_DURATION_S,
-            "identification is ill-posed",
-        ));
-    }
-    let cf = (a22 * b1 - a12 * b2) / det;
-    let cr = (a11 * b2 - a12 * b1) / det;
-    let residual =
-        (yy - 2.0 * (cf * b1 + cr * b2) + cf * cf * a11 + 2.0 * cf * cr * a12 + cr * cr * a22).max(0.0);
+    let (cf, cr, fit_rms) = fit
+        .solve()
+        .ok_or_else(|| HandwheelError::numerical(IDENTIFY_DURATION_S, "identification is ill-posed"))?;
     let identified = BicycleParams {
         cf_n_per_rad: cf,
         cr_n_per_rad: cr,
@@ -145,7 +175,7 @@ pub fn identify(model: &Model, speed_m_s: f64) -> Result<Identification, Handwhe
         cr_n_per_rad: cr,
         table4_cf_n_per_rad: table4.cf_n_per_rad,
         table4_cr_n_per_rad: table4.cr_n_per_rad,
-        fit_rms: (residual / rows.max(1) as f64).sqrt(),
+        fit_rms,
         lane_change_rms_error_m: rms,
         lane_change_rms_error_table4_m: rms_table4,
         method: "equation-error least squares on the bicycle's lateral and yaw equations, car driven by a 3 deg multi-sine (0.1-0.75 Hz, the band of a lane change) on the steering wheel",

@@ -19,19 +19,26 @@ crate::choice_enum! {
 pub enum Manoeuvre {
     /// A step of `offset_m` at `start_m`, smoothed by a half cosine over `transition_m`.
     LaneChange {
+        /// Distance along the road where the lane change starts (m).
         start_m: f64,
+        /// Length of road over which the path moves to the new lane (m).
         transition_m: f64,
+        /// Lateral offset of the new lane (m).
         offset_m: f64,
     },
     /// `amplitude sin(2 pi (x - start) / wavelength)` after `start_m`.
     Sine {
+        /// Distance along the road where the sine starts (m).
         start_m: f64,
+        /// Wavelength along the road (m).
         wavelength_m: f64,
+        /// Lateral amplitude (m).
         amplitude_m: f64,
     },
 }
 
 impl Manoeuvre {
+    /// The desired path of `scenario`, from the manoeuvres data file.
     pub fn from_file(scenario: Scenario, f: &ManoeuvresFile) -> Self {
         match scenario {
             Scenario::LaneChange => Manoeuvre::LaneChange {

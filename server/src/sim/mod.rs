@@ -4,7 +4,7 @@
 pub mod closed_loop;
 pub mod identify;
 pub mod manoeuvre;
-pub mod muscle_command;
+pub(crate) mod muscle_command;
 pub mod params;
 pub mod record;
 #[cfg(feature = "sweep")]

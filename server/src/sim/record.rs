@@ -10,16 +10,25 @@ use super::params::RunParams;
 /// The state and every signal at the start of one 10 ms control interval. SI units.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepRecord {
+    /// Simulated time (s).
     pub t_s: f64,
+    /// The car's distance along the road (m).
     pub x_m: f64,
+    /// Desired lateral position at `x_m` (m).
     pub y_des_m: f64,
+    /// The car's lateral position (m).
     pub y_m: f64,
+    /// The car's yaw angle (rad).
     pub yaw_rad: f64,
+    /// Steering-wheel angle commanded by the MPC (rad).
     pub theta_des_rad: f64,
+    /// Steering-wheel angle (rad).
     pub theta_rad: f64,
+    /// Steering-wheel angular velocity (rad/s).
     pub theta_dot_rad_s: f64,
     /// Joint angles and rates, chain order (shoulder_z, shoulder_y, elbow).
     pub q_rad: [f64; N_JOINTS],
+    /// Joint angular velocities, chain order (rad/s).
     pub qd_rad_s: [f64; N_JOINTS],
     /// Joint accelerations at this state (closed chain: `qdd = G thetadd + H thetadot^2`).
     pub qdd_rad_s2: [f64; N_JOINTS],
@@ -33,16 +42,19 @@ pub struct StepRecord {
     pub wrist_force_n: [f64; 3],
     /// The same force in the torso frame (N), and the wrist centre where it acts (m).
     pub wrist_force_torso_n: [f64; 3],
+    /// The wrist centre in the torso frame (m).
     pub wrist_position_m: [f64; 3],
     /// Final muscle forces (reference + reflex, clamped).
     pub forces_n: [f64; N_MUSCLES],
     /// Reference muscle forces from force sharing (Eq. 6-8).
     pub forces_ref_n: [f64; N_MUSCLES],
+    /// Reserve actuators' torques from force sharing, chain order (N m).
     pub reserve_nm: [f64; N_JOINTS],
     /// Torque on the wheel from the car.
     pub steer_torque_nm: f64,
     /// Sum over joints of the antagonists' and the agonists' moments (N m).
     pub antagonist_moment_nm: f64,
+    /// Sum over joints of the agonists' moments, those along the net muscle moment (N m).
     pub agonist_moment_nm: f64,
 }
 
@@ -78,29 +90,47 @@ impl StepRecord {
     }
 }
 
+/// Peak absolute joint torques over a run (N m).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PeakTorques {
+    /// About `elbow` (N m).
     pub elbow: f64,
+    /// About `shoulder_z` (N m).
     pub shoulder_z: f64,
+    /// About `shoulder_y` (N m).
     pub shoulder_y: f64,
 }
 
 /// docs/design.md's summary.json, plus the co-contraction index.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// The scenario (`lane-change` or `sine`).
     pub scenario: String,
+    /// The plant (`vehicle` or `internal`).
     pub plant: String,
+    /// The criterion of torque sharing (`reaction` or `torque`).
     pub criterion: String,
+    /// Car speed (m/s).
     pub speed_m_s: f64,
+    /// Simulated duration asked for (s).
     pub duration_s: f64,
+    /// Control intervals recorded.
     pub steps: usize,
+    /// Wall-clock time of the run (s).
     pub wall_s: f64,
+    /// Simulated time over wall-clock time.
     pub realtime_factor: f64,
+    /// The rms of the lateral error `y - y_des` over the run (m).
     pub rms_lateral_error_m: f64,
+    /// Largest absolute steering-wheel angle (deg).
     pub max_abs_theta_sw_deg: f64,
+    /// Peak absolute joint torques (N m).
     pub peak_tau_nm: PeakTorques,
+    /// Peak magnitude of the wrist force (N).
     pub peak_wrist_force_n: f64,
+    /// Each muscle's peak absolute force (N), by name.
     pub peak_muscle_force_n: serde_json::Map<String, serde_json::Value>,
+    /// Records in which any reserve torque exceeds the model's report threshold.
     pub reserve_frames: usize,
     /// Sum over time and joints of antagonist moments over that of agonist moments:
     /// 0 without co-contraction.
@@ -112,6 +142,8 @@ pub struct Summary {
 }
 
 impl Summary {
+    /// The summary of `records`, the run having taken `wall_s` (s) of wall-clock time; a
+    /// frame needs reserves where one exceeds `reserve_threshold_nm` (N m).
     pub fn new(
         model: &Model,
         params: &RunParams,

@@ -20,7 +20,9 @@ use crate::HandwheelError;
 /// One swept parameter and its values.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SweepAxis {
+    /// The parameter's name.
     pub name: String,
+    /// Its values, each of the parameter's kind.
     pub values: Vec<Value>,
 }
 
@@ -84,11 +86,14 @@ impl SweepAxis {
 /// Which slice of a sweep this process runs: the runs whose index is `k - 1` modulo `n`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
+    /// This slice, 1 to `n`.
     pub k: usize,
+    /// Number of slices.
     pub n: usize,
 }
 
 impl Shard {
+    /// The whole sweep, `1/1`.
     pub const WHOLE: Shard = Shard { k: 1, n: 1 };
 
     /// `K/N` with 1 <= K <= N.
@@ -105,6 +110,7 @@ impl Shard {
         Ok(Self { k, n })
     }
 
+    /// Whether run `index` is in this slice.
     pub fn contains(&self, index: usize) -> bool {
         index % self.n == self.k - 1
     }
@@ -113,17 +119,22 @@ impl Shard {
 /// A sweep: a base set of parameters, and either a grid of axes or an explicit list.
 #[derive(Debug, Clone, Default)]
 pub struct SweepSpec {
+    /// The parameters every run shares; each run's values go on top.
     pub base: ParamsPatch,
+    /// The grid's axes, the first varying slowest (unused when `list` is not empty).
     pub axes: Vec<SweepAxis>,
+    /// Parameter sets, one run each (instead of `axes`).
     pub list: Vec<Map<String, Value>>,
 }
 
 /// One run of a sweep, ready to go.
 #[derive(Debug, Clone)]
 pub struct SweepPoint {
+    /// The run's index in the whole sweep.
     pub index: usize,
     /// The swept parameters' values, by name.
     pub values: Map<String, Value>,
+    /// The run's parameters, validated.
     pub params: RunParams,
 }
 
@@ -153,6 +164,7 @@ impl SweepSpec {
         }
     }
 
+    /// Whether the sweep has no runs.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -204,11 +216,15 @@ fn at_run(e: HandwheelError, index: usize) -> HandwheelError {
 /// What one run of a sweep gave.
 #[derive(Debug, Clone)]
 pub struct SweepRow {
+    /// The run's index in the whole sweep.
     pub index: usize,
+    /// The swept parameters' values, by name.
     pub values: Map<String, Value>,
+    /// The run's summary.
     pub summary: Summary,
     /// Why the run stopped early, if it did (its figures cover what ran).
     pub failure: Option<String>,
+    /// The run's records and summary, if `keep_outputs` kept them.
     pub output: Option<super::RunOutput>,
 }
 

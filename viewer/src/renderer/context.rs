@@ -9,6 +9,7 @@ use crate::scene::camera::CameraSetup;
 /// The colour target and its multisampling.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TargetSpec {
+    /// The colour target's texture format.
     pub format: wgpu::TextureFormat,
     /// 4 where the adapter can render and resolve the format at 4x, else 1.
     pub sample_count: u32,
@@ -33,22 +34,29 @@ impl TargetSpec {
     }
 }
 
+/// The depth attachment's format, shared by every pipeline.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 /// One slot per view in the camera buffer (the uniform offset alignment of every adapter).
 pub const CAMERA_SLOT_BYTES: u64 = 256;
+/// View slots in the camera buffer (arm, road).
 pub const N_CAMERA_SLOTS: u64 = 2;
 
 /// `Camera` of `shaders/common.wgsl`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable)]
 pub struct CameraUniform {
+    /// Projection times view: world (m) to clip space, as four columns.
     pub view_proj: [[f32; 4]; 4],
+    /// World position of the eye (m); w unused.
     pub eye: [f32; 4],
+    /// Unit vector toward the light; w unused.
     pub light_dir: [f32; 4],
+    /// x: 1 when the target is not an sRGB format and the shader must encode, else 0; y, z, w unused.
     pub params: [f32; 4],
 }
 
 impl CameraUniform {
+    /// The uniform of `camera` for `target` (whether the shaders must encode sRGB).
     pub fn new(camera: &CameraSetup, target: &TargetSpec) -> Self {
         Self {
             view_proj: camera.view_proj.to_cols_array_2d(),
@@ -66,15 +74,22 @@ impl CameraUniform {
 
 /// What every renderer needs.
 pub struct RenderContext {
+    /// The GPU device.
     pub device: wgpu::Device,
+    /// The device's queue.
     pub queue: wgpu::Queue,
+    /// The colour target every pipeline renders to.
     pub target: TargetSpec,
+    /// Layout of the camera group (group 0: a uniform with a dynamic offset).
     pub camera_layout: wgpu::BindGroupLayout,
+    /// The cameras, one [`CAMERA_SLOT_BYTES`] slot per view.
     pub camera_buffer: wgpu::Buffer,
+    /// The camera group, bound at a view's [`RenderContext::camera_offset`].
     pub camera_group: wgpu::BindGroup,
 }
 
 impl RenderContext {
+    /// A context on `device` for `target`, with the camera buffer and its group.
     pub fn new(device: wgpu::Device, queue: wgpu::Queue, target: TargetSpec) -> Self {
         let camera_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("camera"),
@@ -201,6 +216,7 @@ impl RenderContext {
             })
     }
 
+    /// The multisample state every pipeline shares: the target's sample count, all samples.
     pub fn multisample(&self) -> wgpu::MultisampleState {
         wgpu::MultisampleState {
             count: self.target.sample_count,

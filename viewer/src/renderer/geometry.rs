@@ -6,22 +6,30 @@ use bytemuck::{Pod, Zeroable};
 
 use crate::scene::instances::N_SHAPES;
 
+/// One vertex of a unit shape (`shaders/mesh.wgsl`, locations 0-1).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct Vertex {
+    /// Position in the unit shape's own coordinates.
     pub position: [f32; 3],
+    /// Outward unit normal.
     pub normal: [f32; 3],
 }
 
 /// Where each shape lies in the buffers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct ShapeRange {
+    /// The shape's first index in the index buffer.
     pub first_index: u32,
+    /// How many indices it has.
     pub index_count: u32,
 }
 
+/// The vertices and indices of the three unit shapes, ready to upload.
 pub struct UnitShapes {
+    /// Every shape's vertices, shape after shape.
     pub vertices: Vec<Vertex>,
+    /// Triangle-list indices into `vertices` (each shape's offset already added).
     pub indices: Vec<u32>,
     /// In `Shape` order.
     pub ranges: [ShapeRange; N_SHAPES],
@@ -130,6 +138,7 @@ fn cube(v: &mut Vec<Vertex>, i: &mut Vec<u32>) {
 }
 
 impl UnitShapes {
+    /// Build the cylinder, the sphere and the cube.
     pub fn new() -> Self {
         let mut vertices = Vec::new();
         let mut indices = Vec::new();

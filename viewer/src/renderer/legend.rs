@@ -16,8 +16,11 @@ struct LegendVertex {
 
 /// The bar's corners in the viewport's normalised coordinates.
 pub const BAR_LEFT: f32 = -0.94;
+/// The bar's right edge (NDC of the viewport).
 pub const BAR_RIGHT: f32 = -0.44;
+/// The bar's bottom edge (NDC of the viewport).
 pub const BAR_BOTTOM: f32 = -0.93;
+/// The bar's top edge (NDC of the viewport).
 pub const BAR_TOP: f32 = -0.87;
 const STEPS: usize = 64;
 
@@ -70,6 +73,7 @@ fn vertices() -> Vec<LegendVertex> {
     out
 }
 
+/// The activation legend: its pipeline and its quads.
 pub struct LegendRenderer {
     pipeline: wgpu::RenderPipeline,
     buffer: wgpu::Buffer,
@@ -77,6 +81,7 @@ pub struct LegendRenderer {
 }
 
 impl LegendRenderer {
+    /// The pipeline, and the legend's quads uploaded once.
     pub fn new(ctx: &RenderContext) -> Self {
         let device = &ctx.device;
         let module = crate::shaders::module(device, "legend", crate::shaders::LEGEND);

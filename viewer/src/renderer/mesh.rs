@@ -13,6 +13,7 @@ pub const MAX_INSTANCES: usize = 8192;
 /// The views a frame may hold (arm, road).
 pub const MAX_VIEWS: usize = 2;
 
+/// The lit, instanced unit shapes: their buffers, the instance buffer and each view's instance ranges.
 pub struct MeshRenderer {
     pipeline: wgpu::RenderPipeline,
     vertices: wgpu::Buffer,
@@ -24,6 +25,7 @@ pub struct MeshRenderer {
 }
 
 impl MeshRenderer {
+    /// The pipeline, the unit shapes' buffers and an instance buffer with room for [`MAX_INSTANCES`].
     pub fn new(ctx: &RenderContext) -> Self {
         let device = &ctx.device;
         let module = crate::shaders::module(device, "mesh", crate::shaders::MESH);

@@ -7,7 +7,9 @@ use glam::{Mat4, Vec3};
 /// What a view's shaders get (`shaders/common.wgsl`, `Camera`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CameraSetup {
+    /// Projection times view: world (m) to clip space.
     pub view_proj: Mat4,
+    /// World position of the eye (m).
     pub eye: Vec3,
     /// Toward the light.
     pub light_dir: Vec3,
@@ -16,9 +18,13 @@ pub struct CameraSetup {
 /// An orbit about `target`: yaw about Z from +X, pitch above the horizontal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Orbit {
+    /// The point orbited and looked at (m).
     pub target: Vec3,
+    /// Direction from the target to the eye, about Z from +X (rad).
     pub yaw_rad: f32,
+    /// Elevation of the eye above the target's horizontal (rad).
     pub pitch_rad: f32,
+    /// From the target to the eye (m).
     pub distance_m: f32,
 }
 
@@ -41,12 +47,14 @@ impl Default for Orbit {
 }
 
 impl Orbit {
+    /// World position of the eye (m).
     pub fn eye(&self) -> Vec3 {
         let (sy, cy) = self.yaw_rad.sin_cos();
         let (sp, cp) = self.pitch_rad.sin_cos();
         self.target + self.distance_m * Vec3::new(cp * cy, cp * sy, sp)
     }
 
+    /// The camera for a viewport of aspect ratio `aspect` (width / height), looking at the target.
     pub fn camera(&self, aspect: f32) -> CameraSetup {
         let eye = self.eye();
         let view = Mat4::look_at_rh(eye, self.target, Vec3::Z);

@@ -16,12 +16,14 @@ pub enum Shape {
     Cube = 2,
 }
 
+/// How many [`Shape`]s there are.
 pub const N_SHAPES: usize = 3;
 
 /// One instance as the vertex shader reads it (`shaders/mesh.wgsl`, locations 2-9).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, Pod, Zeroable, PartialEq)]
 pub struct Instance {
+    /// The model matrix (unit shape to world, m), as four columns.
     pub model: [[f32; 4]; 4],
     /// The inverse transpose of the model's 3x3 part, as three padded columns.
     pub normal: [[f32; 4]; 3],
@@ -30,6 +32,7 @@ pub struct Instance {
 }
 
 impl Instance {
+    /// An instance of `model`, with its normal matrix, in `colour` (linear light, RGBA).
     pub fn new(model: Mat4, colour: [f32; 4]) -> Self {
         let n = Mat3::from_mat4(model).inverse().transpose();
         let col = |v: Vec3| [v.x, v.y, v.z, 0.0];
@@ -44,6 +47,7 @@ impl Instance {
 /// The instances of a scene, grouped by shape.
 #[derive(Debug, Default, Clone)]
 pub struct InstanceList {
+    /// The instances of each shape, in [`Shape`] order.
     pub by_shape: [Vec<Instance>; N_SHAPES],
 }
 
@@ -55,16 +59,19 @@ pub fn perpendiculars(d: Vec3) -> (Vec3, Vec3) {
 }
 
 impl InstanceList {
+    /// Empty every list, keeping its allocation.
     pub fn clear(&mut self) {
         for v in &mut self.by_shape {
             v.clear();
         }
     }
 
+    /// How many instances there are, of every shape.
     pub fn len(&self) -> usize {
         self.by_shape.iter().map(Vec::len).sum()
     }
 
+    /// Whether there are no instances.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -102,6 +109,7 @@ impl InstanceList {
         }
     }
 
+    /// A sphere of radius `r` (m) about `centre`.
     pub fn sphere(&mut self, centre: Vec3, r: f32, colour: [f32; 4]) {
         let model = Mat4::from_scale_rotation_translation(Vec3::splat(r), glam::Quat::IDENTITY, centre);
         self.by_shape[Shape::Sphere as usize].push(Instance::new(model, colour));

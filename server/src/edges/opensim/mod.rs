@@ -14,7 +14,7 @@
 
 pub mod osim_model;
 pub mod static_optimization;
-pub mod storage;
+pub(crate) mod storage;
 
 use std::path::Path;
 
@@ -104,11 +104,24 @@ pub fn export(model: &Model, output: &RunOutput, out: &Path) -> Result<(), Handw
         ));
     }
     std::fs::create_dir_all(out).map_err(|e| HandwheelError::Io(format!("{}: {e}", out.display())))?;
-    let names = model.muscles.names();
-    let elbow_wrap = output.params.elbow_wrap;
     let write = |file: &str, text: String| write_atomic(&out.join(file), text.as_bytes());
+    write("arm.osim", osim_model::osim_xml(model, output.params.elbow_wrap))?;
+    write_motion(&write, records)?;
+    write_loads(&write, model, records)?;
+    write_geometry(&write, model, records, output.params.elbow_wrap)?;
+    let (first, last) = (records[0].t_s, records[records.len() - 1].t_s);
+    write(
+        "inverse_dynamics_setup.xml",
+        inverse_dynamics_setup_xml(first, last),
+    )
+}
 
-    write("arm.osim", osim_model::osim_xml(model, elbow_wrap))?;
+/// Writes one file of the export.
+type Write<'a> = dyn Fn(&str, String) -> Result<(), HandwheelError> + 'a;
+
+/// The coordinates, their speeds and accelerations: motion.mot (degrees), speeds.sto,
+/// accelerations.sto.
+fn write_motion(write: &Write, records: &[StepRecord]) -> Result<(), HandwheelError> {
     let degrees = |r: &StepRecord| r.q_rad.iter().map(|q| q.to_degrees()).collect();
     write(
         "motion.mot",
@@ -130,8 +143,12 @@ pub fn export(model: &Model, output: &RunOutput, out: &Path) -> Result<(), Handw
             accelerations,
         )
         .to_text(),
-    )?;
+    )
+}
 
+/// The wheel's force on the hand (wheel_force.mot, external_loads.xml), and handwheel's
+/// joint torques and muscle forces.
+fn write_loads(write: &Write, model: &Model, records: &[StepRecord]) -> Result<(), HandwheelError> {
     let mut force_labels = Vec::new();
     for kind in ["v", "p"] {
         for axis in ["x", "y", "z"] {
@@ -144,20 +161,29 @@ pub fn export(model: &Model, output: &RunOutput, out: &Path) -> Result<(), Handw
         table("wheel_force", false, force_labels, records, force_row).to_text(),
     )?;
     write("external_loads.xml", external_loads_xml())?;
-
     let torque_labels = JOINT_NAMES.iter().map(|c| format!("{c}_moment")).collect();
     let torques = |r: &StepRecord| r.tau_nm.to_vec();
     write(
         "joint_torques.sto",
         table("joint_torques", false, torque_labels, records, torques).to_text(),
     )?;
-    let muscle_labels: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+    let muscle_labels: Vec<String> = model.muscles.names().iter().map(|n| n.to_string()).collect();
     let forces = |r: &StepRecord| r.forces_n.to_vec();
     write(
         "muscle_forces.sto",
-        table("muscle_forces", false, muscle_labels.clone(), records, forces).to_text(),
-    )?;
+        table("muscle_forces", false, muscle_labels, records, forces).to_text(),
+    )
+}
 
+/// handwheel's muscle lengths and moment arms at every frame, for OpenSim's to be
+/// compared with.
+fn write_geometry(
+    write: &Write,
+    model: &Model,
+    records: &[StepRecord],
+    elbow_wrap: bool,
+) -> Result<(), HandwheelError> {
+    let muscle_labels: Vec<String> = model.muscles.names().iter().map(|n| n.to_string()).collect();
     let geometry: Vec<MuscleGeometry> = records
         .iter()
         .map(|r| MuscleGeometry::new(&model.muscles, &ArmFrames::new(&model.arm, r.q_rad), elbow_wrap))
@@ -179,9 +205,5 @@ pub fn export(model: &Model, output: &RunOutput, out: &Path) -> Result<(), Handw
             geometry_table("moment_arms", &|g| g.moment_arms[j].to_vec()).to_text(),
         )?;
     }
-    let (first, last) = (records[0].t_s, records[records.len() - 1].t_s);
-    write(
-        "inverse_dynamics_setup.xml",
-        inverse_dynamics_setup_xml(first, last),
-    )
+    Ok(())
 }

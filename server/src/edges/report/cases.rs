@@ -9,19 +9,27 @@ use crate::HandwheelError;
 /// Grip angles of the grip study, from 12 o'clock (deg): from high on the rim to 3 o'clock.
 pub const GRIPS_DEG: [f64; 5] = [30.0, 45.0, 60.0, 75.0, 90.0];
 
+/// The sinusoidal task at one grip (Fig. 11).
 pub struct GripCase {
+    /// Grip angle on the rim from 12 o'clock (deg).
     pub grip_deg: f64,
     /// Height of the grip point above the wheel centre with the wheel straight (m).
     pub height_m: f64,
+    /// The run.
     pub output: RunOutput,
 }
 
+/// The paper's cases, run with one plant.
 pub struct Cases {
+    /// The plant every case ran with.
     pub plant: PlantKind,
+    /// The lane change with the reaction criterion (Eq. 4).
     pub lane_reaction: RunOutput,
+    /// The lane change with the torque criterion (Eq. 5).
     pub lane_torque: RunOutput,
     /// The reaction-criterion lane change with the optional elbow wrap (for the notes).
     pub lane_reaction_wrapped: Option<RunOutput>,
+    /// The sinusoidal task at each grip of [`GRIPS_DEG`], in that order.
     pub grips: Vec<GripCase>,
 }
 
@@ -38,6 +46,7 @@ fn run_case(model: &Model, name: &str, patch: ParamsPatch) -> Result<RunOutput, 
 }
 
 impl Cases {
+    /// Run every case with `plant`; an error if any case fails.
     pub fn run(model: &Model, plant: PlantKind) -> Result<Self, HandwheelError> {
         let base = ParamsPatch {
             plant: Some(plant),

@@ -10,9 +10,12 @@ use crate::model::muscle_geometry::{Body, MuscleGeometry};
 use crate::model::{Model, ELBOW, SHOULDER_Y, SHOULDER_Z};
 use crate::sim::{RunOutput, StepRecord};
 
+/// One claim of the paper's Sec. 5 beside handwheel's numbers.
 #[derive(Debug, Clone, Serialize)]
 pub struct Claim {
+    /// The claim's short name (e.g. `wrist_force`).
     pub id: &'static str,
+    /// The figure the claim is about (e.g. `Fig. 8(b, d)`).
     pub figure: &'static str,
     /// What the paper says.
     pub paper: &'static str,
@@ -20,6 +23,7 @@ pub struct Claim {
     pub measure: &'static str,
     /// handwheel's numbers.
     pub handwheel: String,
+    /// Whether handwheel's numbers agree with the claim.
     pub agrees: bool,
     /// Why, where handwheel disagrees and the model data explain it.
     pub note: Option<String>,
@@ -172,8 +176,25 @@ pub const CLAIMS: [fn(&Evidence) -> Claim; 12] = [
     wrist_force,
     joint_torque,
     co_contraction,
-    infraspinatus_inactive,
-    trapezius_inactive,
+    // Fig. 10: infraspinatus and trapezius inactive.
+    |e| {
+        inactive(
+            e,
+            "infraspinatus_inactive",
+            "Infraspinatus is inactive or insignificantly active.",
+            "INFRA",
+            "Infraspinatus",
+        )
+    },
+    |e| {
+        inactive(
+            e,
+            "trapezius_inactive",
+            "Trapezius is inactive or insignificantly active.",
+            "TRA",
+            "Trapezius",
+        )
+    },
     deltoid_antagonist,
     triceps_antagonist,
     deltoid_small,
@@ -210,12 +231,16 @@ fn path(e: &Evidence) -> Claim {
     }
 }
 
+/// The peak and the rms of `f` over the lane change, reaction criterion then torque
+/// criterion: `((peak_r, peak_t), (rms_r, rms_t))`.
+fn both_criteria(e: &Evidence, f: fn(&StepRecord) -> f64) -> ((f64, f64), (f64, f64)) {
+    let (rr, tr) = (&e.react().records, &e.torque().records);
+    ((peak(rr, f), peak(tr, f)), (rms(rr, f), rms(tr, f)))
+}
+
 /// Fig. 8: wrist forces smaller with the reaction criterion.
 fn wrist_force(e: &Evidence) -> Claim {
-    let (rr, tr) = (&e.react().records, &e.torque().records);
-    let f_r = peak(rr, wrist_force_norm);
-    let f_t = peak(tr, wrist_force_norm);
-    let f_rms = (rms(rr, wrist_force_norm), rms(tr, wrist_force_norm));
+    let ((f_r, f_t), f_rms) = both_criteria(e, wrist_force_norm);
     Claim {
         id: "wrist_force",
         figure: "Fig. 8(b, d)",
@@ -236,10 +261,7 @@ fn wrist_force(e: &Evidence) -> Claim {
 
 /// Fig. 8: joint torques smaller with the torque criterion.
 fn joint_torque(e: &Evidence) -> Claim {
-    let (rr, tr) = (&e.react().records, &e.torque().records);
-    let t_r = peak(rr, joint_torque_norm);
-    let t_t = peak(tr, joint_torque_norm);
-    let t_rms = (rms(rr, joint_torque_norm), rms(tr, joint_torque_norm));
+    let ((t_r, t_t), t_rms) = both_criteria(e, joint_torque_norm);
     Claim {
         id: "joint_torque",
         figure: "Fig. 8(a, c)",
@@ -266,28 +288,6 @@ fn co_contraction(e: &Evidence) -> Claim {
         note: None,
         agrees: cci < 0.25,
     }
-}
-
-/// Fig. 10: infraspinatus inactive.
-fn infraspinatus_inactive(e: &Evidence) -> Claim {
-    inactive(
-        e,
-        "infraspinatus_inactive",
-        "Infraspinatus is inactive or insignificantly active.",
-        "INFRA",
-        "Infraspinatus",
-    )
-}
-
-/// Fig. 10: trapezius inactive.
-fn trapezius_inactive(e: &Evidence) -> Claim {
-    inactive(
-        e,
-        "trapezius_inactive",
-        "Trapezius is inactive or insignificantly active.",
-        "TRA",
-        "Trapezius",
-    )
 }
 
 /// Fig. 10: the muscle `name` is (nearly) inactive.

@@ -74,11 +74,9 @@ fn muscles_panel(model: &Model, title: &str, out: &RunOutput, pick: impl Fn(Body
     p
 }
 
-pub fn draw_all(model: &Model, cases: &Cases, dir: &Path) -> Result<(), HandwheelError> {
-    let react = &cases.lane_reaction;
-    let torque = &cases.lane_torque;
-    let path = |i: usize| dir.join(FIGURES[i].0);
-
+/// Fig. 6: the lateral position under both criteria, and the wheel angle against the
+/// MPC's command.
+fn path_panels(react: &RunOutput, torque: &RunOutput) -> [Panel; 2] {
     let lateral = Panel::new("(a) vehicle lateral position", "time (s)", "lateral position (m)")
         .with(Series::line("desired", t(react), col(react, |r| r.y_des_m)).dashed())
         .with(Series::line(
@@ -105,8 +103,11 @@ pub fn draw_all(model: &Model, cases: &Cases, dir: &Path) -> Result<(), Handwhee
             t(react),
             col(react, |r| r.theta_rad.to_degrees()),
         ));
-    draw_figure(&path(0), SIZE, 1, &[lateral, wheel])?;
+    [lateral, wheel]
+}
 
+/// Fig. 7: the joint angles.
+fn angles_panel(react: &RunOutput) -> Panel {
     let mut angles = Panel::new(
         "joint angles (reaction criterion)",
         "time (s)",
@@ -119,43 +120,11 @@ pub fn draw_all(model: &Model, cases: &Cases, dir: &Path) -> Result<(), Handwhee
             col(react, |r| r.q_rad[j].to_degrees()),
         ));
     }
-    draw_figure(&path(1), SIZE, 1, &[angles])?;
+    angles
+}
 
-    draw_figure(
-        &path(2),
-        SIZE,
-        2,
-        &[
-            torques_panel("(a) joint torques, reaction criterion (Eq. 4)", react),
-            wrist_panel("(b) wrist forces, reaction criterion (Eq. 4)", react),
-            torques_panel("(c) joint torques, torque criterion (Eq. 5)", torque),
-            wrist_panel("(d) wrist forces, torque criterion (Eq. 5)", torque),
-        ],
-    )?;
-
-    draw_figure(
-        &path(3),
-        SIZE,
-        1,
-        &[muscles_panel(
-            model,
-            "muscles crossing the elbow",
-            react,
-            |_, ins| ins == Body::Forearm,
-        )],
-    )?;
-    draw_figure(
-        &path(4),
-        SIZE,
-        1,
-        &[muscles_panel(
-            model,
-            "muscles crossing the shoulder",
-            react,
-            |orig, _| orig == Body::Torso,
-        )],
-    )?;
-
+/// Fig. 11: the wheel angle at each grip, and each joint's peak torque against grip height.
+fn grip_panels(cases: &Cases) -> [Panel; 2] {
     let mut wheel = Panel::new(
         "(a) steering wheel angle, sinusoidal task",
         "time (s)",
@@ -192,5 +161,50 @@ pub fn draw_all(model: &Model, cases: &Cases, dir: &Path) -> Result<(), Handwhee
             .collect();
         peaks = peaks.with(Series::line(name, heights.clone(), y).with_markers());
     }
-    draw_figure(&path(5), SIZE, 2, &[wheel, peaks])
+    [wheel, peaks]
+}
+
+/// Draw every figure of [`FIGURES`] from `cases`, as PNG files in `dir`.
+pub fn draw_all(model: &Model, cases: &Cases, dir: &Path) -> Result<(), HandwheelError> {
+    let react = &cases.lane_reaction;
+    let torque = &cases.lane_torque;
+    let path = |i: usize| dir.join(FIGURES[i].0);
+    draw_figure(&path(0), SIZE, 1, &path_panels(react, torque))?;
+    draw_figure(&path(1), SIZE, 1, &[angles_panel(react)])?;
+    draw_figure(
+        &path(2),
+        SIZE,
+        2,
+        &[
+            torques_panel("(a) joint torques, reaction criterion (Eq. 4)", react),
+            wrist_panel("(b) wrist forces, reaction criterion (Eq. 4)", react),
+            torques_panel("(c) joint torques, torque criterion (Eq. 5)", torque),
+            wrist_panel("(d) wrist forces, torque criterion (Eq. 5)", torque),
+        ],
+    )?;
+
+    draw_figure(
+        &path(3),
+        SIZE,
+        1,
+        &[muscles_panel(
+            model,
+            "muscles crossing the elbow",
+            react,
+            |_, ins| ins == Body::Forearm,
+        )],
+    )?;
+    draw_figure(
+        &path(4),
+        SIZE,
+        1,
+        &[muscles_panel(
+            model,
+            "muscles crossing the shoulder",
+            react,
+            |orig, _| orig == Body::Torso,
+        )],
+    )?;
+
+    draw_figure(&path(5), SIZE, 2, &grip_panels(cases))
 }

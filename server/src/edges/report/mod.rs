@@ -4,9 +4,9 @@
 
 pub mod cases;
 pub mod claims;
-pub mod document;
+pub(crate) mod document;
 pub mod figures;
-pub mod plots;
+pub(crate) mod plots;
 
 use std::path::Path;
 
@@ -23,19 +23,28 @@ use document::Block;
 /// What `report.json` holds.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// The plant every case ran with (`vehicle` or `internal`).
     pub plant: String,
+    /// Every claim of Sec. 5, beside handwheel's numbers.
     pub claims: Vec<Claim>,
+    /// How many of the claims agree.
     pub agreeing: usize,
     /// Case name -> its summary.
     pub cases: Vec<(String, Summary)>,
+    /// The grip study (Fig. 11): one row per grip.
     pub grip_study: Vec<GripRow>,
+    /// File names of the figures (PNG), in order.
     pub figures: Vec<String>,
 }
 
+/// One grip of the grip study (Fig. 11).
 #[derive(Debug, Clone, Serialize)]
 pub struct GripRow {
+    /// Grip angle on the rim from 12 o'clock (deg).
     pub grip_deg: f64,
+    /// Height of the grip point above the wheel centre with the wheel straight (mm).
     pub height_mm: f64,
+    /// Peak absolute joint torques of the sinusoidal task at this grip (N m).
     pub peak_tau_nm: crate::sim::record::PeakTorques,
 }
 
@@ -53,6 +62,7 @@ fn case_list(cases: &Cases) -> Vec<(String, &RunOutput)> {
     v
 }
 
+/// The report as blocks: the title, then one section per part.
 fn document(report: &Report) -> Vec<Block> {
     let mut b = vec![
         Block::Heading(1, "handwheel: the paper's results, reproduced and checked".into()),
@@ -66,6 +76,16 @@ fn document(report: &Report) -> Vec<Block> {
         )),
         Block::Heading(2, "Claims of Sec. 5".into()),
     ];
+    b.extend(claims_section(report));
+    b.extend(cases_section(report));
+    b.extend(grip_section(report));
+    b.extend(figures_section());
+    b
+}
+
+/// Each claim beside handwheel's figure, then why handwheel disagrees where it does.
+fn claims_section(report: &Report) -> Vec<Block> {
+    let mut b = Vec::new();
     b.push(Block::Table {
         header: [
             "figure",
@@ -103,6 +123,12 @@ fn document(report: &Report) -> Vec<Block> {
         b.push(Block::Heading(2, "Why handwheel disagrees".into()));
         b.extend(notes);
     }
+    b
+}
+
+/// Every case's summary figures.
+fn cases_section(report: &Report) -> Vec<Block> {
+    let mut b = Vec::new();
     b.push(Block::Heading(2, "Cases".into()));
     b.push(Block::Table {
         header: [
@@ -135,6 +161,12 @@ fn document(report: &Report) -> Vec<Block> {
             })
             .collect(),
     });
+    b
+}
+
+/// The grip study of Fig. 11 and its answer.
+fn grip_section(report: &Report) -> Vec<Block> {
+    let mut b = Vec::new();
     b.push(Block::Heading(2, "Grip study (Fig. 11)".into()));
     b.push(Block::Para(
         "Sinusoidal steering at each grip; the grip angle is measured on the rim from 12 o'clock, \
@@ -174,6 +206,12 @@ fn document(report: &Report) -> Vec<Block> {
             c.handwheel
         )));
     }
+    b
+}
+
+/// Every figure with its caption.
+fn figures_section() -> Vec<Block> {
+    let mut b = Vec::new();
     b.push(Block::Heading(2, "Figures".into()));
     for (file, caption) in figures::FIGURES {
         b.push(Block::Para(caption.to_string()));

@@ -36,6 +36,7 @@ const VENDOR_FILES: [(&str, &str, &str); 3] = [
     ),
 ];
 
+/// `GET /vendor/NAME`: a vendored file, or 404 if there is none of that name.
 pub async fn vendor(Path(name): Path<String>) -> Response {
     match VENDOR_FILES.iter().find(|(n, _, _)| *n == name) {
         Some((_, mime, body)) => ([(header::CONTENT_TYPE, *mime)], *body).into_response(),
@@ -46,6 +47,8 @@ pub async fn vendor(Path(name): Path<String>) -> Response {
     }
 }
 
+/// `GET /viewer/NAME`: a file of the WASM viewer from `--viewer-dir`, or 404 if it is not
+/// one, is missing, or the server has no viewer folder.
 pub async fn viewer(State(state): State<Arc<AppState>>, Path(name): Path<String>) -> Response {
     let Some((_, mime)) = VIEWER_FILES.iter().find(|(n, _)| *n == name) else {
         return error_response(

@@ -18,6 +18,7 @@ use crate::sim::params::params_json;
 use crate::sim::{ParamsPatch, RunParams};
 use crate::HandwheelError;
 
+/// The studio page (`assets/web/index.html`), compiled into the binary.
 pub const INDEX_HTML: &str = include_str!("../../../../assets/web/index.html");
 
 /// A JSON error response.
@@ -31,10 +32,12 @@ pub fn error_response(status: u16, e: &HandwheelError) -> Response {
     (status, Json(json!({ "field": field, "message": message }))).into_response()
 }
 
+/// `GET /`: the studio page.
 pub async fn index() -> Html<&'static str> {
     Html(INDEX_HTML)
 }
 
+/// `GET /healthz`: `ok` while the server is up.
 pub async fn healthz() -> &'static str {
     "ok"
 }
@@ -102,6 +105,7 @@ where
     }
 }
 
+/// `GET /api/recordings`: the stored recordings' names and sizes (bytes), by name.
 pub async fn list_recordings(State(state): State<Arc<AppState>>) -> Response {
     let mut list = Vec::new();
     if let Ok(dir) = std::fs::read_dir(&state.recordings_dir) {

@@ -12,6 +12,7 @@ pub const MAX_SERVER_RUN_S: f64 = 60.0;
 pub const FRAME_BUFFER: usize = 128;
 /// Range of the paced playback factor (x real time).
 pub const MIN_PLAYBACK_FACTOR: f64 = 0.01;
+/// Largest paced playback factor (x real time).
 pub const MAX_PLAYBACK_FACTOR: f64 = 1000.0;
 /// Runs in one sweep started from the studio (`POST /api/sweeps`).
 pub const MAX_SWEEP_RUNS: usize = 64;

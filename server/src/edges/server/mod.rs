@@ -26,9 +26,13 @@ use crate::HandwheelError;
 
 /// What every handler shares.
 pub struct AppState {
+    /// The model every run uses.
     pub model: Model,
+    /// Folder of the Rerun recordings (`.rrd`).
     pub recordings_dir: PathBuf,
+    /// One permit per run simulating at once ([`limits::MAX_CONCURRENT_RUNS`]).
     pub run_slots: Arc<Semaphore>,
+    /// One permit per open WebSocket connection ([`limits::MAX_WS_CLIENTS`]).
     pub ws_slots: Arc<Semaphore>,
     /// The WASM viewer built by `cargo xtask web` (served as /viewer/FILE), if any.
     pub viewer_dir: Option<PathBuf>,
@@ -36,6 +40,7 @@ pub struct AppState {
 }
 
 impl AppState {
+    /// The state for `model`, with the recordings in `recordings_dir` and no viewer.
     pub fn new(model: Model, recordings_dir: PathBuf) -> Self {
         Self {
             model,
@@ -53,6 +58,7 @@ impl AppState {
         self
     }
 
+    /// Whether [`Self::begin_shutdown`] has been called.
     pub fn shutting_down(&self) -> bool {
         self.shutdown.load(Ordering::Relaxed)
     }

@@ -53,6 +53,7 @@ fn spec(body: &Value) -> Result<SweepSpec, HandwheelError> {
     })
 }
 
+/// `POST /api/sweeps`: run the body's sweep and answer its rows in order.
 pub async fn post_sweep(State(state): State<Arc<AppState>>, body: Bytes) -> Response {
     let value: Value = match serde_json::from_slice(&body) {
         Ok(v) => v,

@@ -17,6 +17,7 @@ use super::{http::validate_params, recording_path, runner, AppState};
 use crate::edges::protocol::{ClientMessage, Playback, ServerMessage};
 use crate::HandwheelError;
 
+/// `GET /ws`: upgrade to a WebSocket and serve the connection.
 pub async fn upgrade(ws: WebSocketUpgrade, State(state): State<Arc<AppState>>) -> Response {
     // Frames larger than the limit still arrive (up to 1 MiB), so that they can be
     // answered with an error instead of a dropped connection.

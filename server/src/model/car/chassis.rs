@@ -22,39 +22,64 @@ use super::steering::{column_torque, front_corner, kingpin_moment, kingpin_rate,
 use super::CarModel;
 use crate::math::Vec3;
 
+/// Number of states of the car (the module's list).
 pub const N_STATE: usize = 25;
+/// Index of X, the centre of gravity's position along the road (m).
 pub const X: usize = 0;
+/// Index of Y, the centre of gravity's lateral position on the road (m).
 pub const Y: usize = 1;
+/// Index of psi, the yaw angle (rad).
 pub const PSI: usize = 2;
+/// Index of u, the longitudinal velocity in the body frame (m/s).
 pub const U: usize = 3;
+/// Index of v, the lateral velocity in the body frame (m/s).
 pub const V: usize = 4;
+/// Index of r, the yaw rate (rad/s).
 pub const R: usize = 5;
+/// Index of phi, the sprung mass's roll angle, left side up positive (rad).
 pub const PHI: usize = 6;
+/// Index of phidot, the roll rate (rad/s).
 pub const PHI_D: usize = 7;
+/// Index of theta, the sprung mass's pitch angle, nose down positive (rad).
 pub const PITCH: usize = 8;
+/// Index of thetadot, the pitch rate (rad/s).
 pub const PITCH_D: usize = 9;
+/// Index of z, the sprung mass's heave, up positive (m).
 pub const HEAVE: usize = 10;
+/// Index of zdot, the heave rate (m/s).
 pub const HEAVE_D: usize = 11;
+/// Index of the first of the wheel spin rates omega_1..4, FL, FR, RL, RR (rad/s).
 pub const OMEGA: usize = 12;
+/// Index of the first of the lagged slips tan(alpha)_1..4, FL, FR, RL, RR (dimensionless).
 pub const TAN_ALPHA: usize = 16;
+/// Index of the first of the lagged longitudinal slips kappa_1..4, FL, FR, RL, RR
+/// (dimensionless).
 pub const KAPPA: usize = 20;
+/// Index of the integral of the speed error, set speed minus u (m).
 pub const SPEED_INTEGRAL: usize = 24;
 
+/// The car's state, indexed by the constants above.
 pub type CarState = [f64; N_STATE];
 
 /// What one corner does at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Corner {
+    /// The corner's K&C values at its travel and the rack's travel.
     pub kinematics: CornerKinematics,
     /// sin and cos of the steer angle.
     pub steer_sin: f64,
+    /// Cosine of the steer angle.
     pub steer_cos: f64,
-    /// Compression (bump positive, m) and its rate.
+    /// Compression of the corner's suspension (m, bump positive).
     pub travel_m: f64,
+    /// Vertical load (N): static load, suspension force and geometric transfer, not below
+    /// zero.
     pub fz_n: f64,
     /// Tyre forces in the wheel frame and aligning moment.
     pub fx_n: f64,
+    /// Lateral tyre force in the wheel frame (N).
     pub fy_n: f64,
+    /// Aligning moment of the tyre (N m).
     pub mz_nm: f64,
     /// The same force in the body frame.
     pub body_force_n: [f64; 2],
@@ -63,10 +88,14 @@ pub struct Corner {
 /// Everything the equations give at one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CarEval {
+    /// Time derivative of the state.
     pub derivative: CarState,
+    /// What each corner does, FL, FR, RL, RR.
     pub corners: [Corner; 4],
     /// Torque on the steering wheel from tyres and column (N m).
     pub steer_torque_nm: f64,
+    /// Lateral acceleration, the sum of the lateral tyre forces in the body frame over the
+    /// mass (m/s^2).
     pub lateral_acceleration_m_s2: f64,
 }
 
@@ -232,20 +261,37 @@ pub fn evaluate(
     speed_set: f64,
     g: f64,
 ) -> CarEval {
-    let ch = &car.chassis;
     let pos = corner_positions(car);
-    let (u, v, r) = (state[U], state[V], state[R]);
     let rack = car.rack_m_per_rad * theta_sw;
-    let radius = car.tyre.rolling_radius_m;
-    let m_s = sprung_mass(car);
     let (travel, _, suspension) = suspension(car, state);
     let front = axle_corners(car, state, 0, &travel, &suspension, rack, g);
     let rear = axle_corners(car, state, 1, &travel, &suspension, rack, g);
     let corners = [front[0], front[1], rear[0], rear[1]];
-    let tyres = [&car.front_tyre, &car.front_tyre, &car.rear_tyre, &car.rear_tyre];
-
     let mut d = [0.0; N_STATE];
-    // Planar motion.
+    let (a_x, a_y) = planar_motion(car, state, &pos, &corners, &mut d);
+    sprung_mass_motion(car, state, &pos, &corners, &suspension, (a_x, a_y), g, &mut d);
+    wheels_and_slips(car, state, &pos, &corners, speed_set, &mut d);
+    let steer_torque_nm = steer_torque(car, &front, &travel, rack, theta_sw_dot);
+    CarEval {
+        derivative: d,
+        corners,
+        steer_torque_nm,
+        lateral_acceleration_m_s2: a_y,
+    }
+}
+
+/// The planar motion (x, y, yaw, u, v, r) under the tyres' forces and the drag; returns
+/// the body's accelerations `(a_x, a_y)` (m/s^2).
+#[inline]
+fn planar_motion(
+    car: &CarModel,
+    state: &CarState,
+    pos: &[(f64, f64); 4],
+    corners: &[Corner; 4],
+    d: &mut CarState,
+) -> (f64, f64) {
+    let ch = &car.chassis;
+    let (u, v, r) = (state[U], state[V], state[R]);
     let drag = 0.5 * ch.air_density_kg_m3 * ch.drag_area_m2 * u * u.abs();
     let (mut fx, mut fy, mut mz) = (0.0, 0.0, 0.0);
     for (i, c) in corners.iter().enumerate() {
@@ -263,8 +309,25 @@ pub fn evaluate(
     d[X] = u * cp - v * sp;
     d[Y] = u * sp + v * cp;
     d[PSI] = r;
+    (a_x, a_y)
+}
 
-    // Roll, pitch, heave of the sprung mass.
+/// Roll, pitch and heave of the sprung mass under the suspension's forces and the body's
+/// accelerations `(a_x, a_y)`.
+#[inline]
+#[allow(clippy::too_many_arguments)] // the stage's inputs, each named as in evaluate
+fn sprung_mass_motion(
+    car: &CarModel,
+    state: &CarState,
+    pos: &[(f64, f64); 4],
+    corners: &[Corner; 4],
+    suspension: &[f64; 4],
+    (a_x, a_y): (f64, f64),
+    g: f64,
+    d: &mut CarState,
+) {
+    let ch = &car.chassis;
+    let m_s = sprung_mass(car);
     let l = ch.lf_m + ch.lr_m;
     let roll_axis_height = (corners[0].kinematics.roll_centre_height_m * ch.lr_m
         + corners[2].kinematics.roll_centre_height_m * ch.lf_m)
@@ -278,8 +341,23 @@ pub fn evaluate(
     d[PITCH_D] = (-m_s * ch.cg_height_m * a_x - pitch_moment) / ch.pitch_inertia_kg_m2;
     d[HEAVE] = state[HEAVE_D];
     d[HEAVE_D] = suspension.iter().sum::<f64>() / m_s;
+}
 
-    // Wheels and slips.
+/// The wheels' spin under the speed control's drive torque, and the tyres' relaxing
+/// slips.
+#[inline]
+fn wheels_and_slips(
+    car: &CarModel,
+    state: &CarState,
+    pos: &[(f64, f64); 4],
+    corners: &[Corner; 4],
+    speed_set: f64,
+    d: &mut CarState,
+) {
+    let ch = &car.chassis;
+    let (u, v, r) = (state[U], state[V], state[R]);
+    let radius = car.tyre.rolling_radius_m;
+    let tyres = [&car.front_tyre, &car.front_tyre, &car.rear_tyre, &car.rear_tyre];
     let error = speed_set - u;
     let drive = (ch.speed_kp_nm_per_m_s * error + ch.speed_ki_nm_per_m * state[SPEED_INTEGRAL])
         .clamp(-ch.drive_torque_limit_nm, ch.drive_torque_limit_nm);
@@ -298,14 +376,5 @@ pub fn evaluate(
         let torque = if i < 2 { 0.5 * drive } else { 0.0 };
         let resistance = car.tyre.rolling_resistance * c.fz_n * radius * (omega / 0.5).tanh();
         d[OMEGA + i] = (torque - c.fx_n * radius - resistance) / car.tyre.spin_inertia_kg_m2;
-    }
-
-    let steer_torque_nm = steer_torque(car, &front, &travel, rack, theta_sw_dot);
-
-    CarEval {
-        derivative: d,
-        corners,
-        steer_torque_nm,
-        lateral_acceleration_m_s2: a_y,
     }
 }

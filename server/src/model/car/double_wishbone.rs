@@ -12,13 +12,21 @@ use crate::numerics::{newton, NewtonFailure, NewtonSettings};
 /// the ground at the axle's centre).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WishboneHardpoints {
+    /// Wheel centre (m).
     pub wheel_centre: Vec3,
+    /// Front inner pivot of the lower arm on the body (m).
     pub lower_pivot_front: Vec3,
+    /// Rear inner pivot of the lower arm on the body (m).
     pub lower_pivot_rear: Vec3,
+    /// Lower ball joint, lower arm to upright (m).
     pub lower_ball_joint: Vec3,
+    /// Front inner pivot of the upper arm on the body (m).
     pub upper_pivot_front: Vec3,
+    /// Rear inner pivot of the upper arm on the body (m).
     pub upper_pivot_rear: Vec3,
+    /// Upper ball joint, upper arm to upright (m).
     pub upper_ball_joint: Vec3,
+    /// Outer tie-rod joint on the steering arm (m).
     pub tie_rod_outer: Vec3,
     /// At rack travel zero; the rack moves it along y.
     pub tie_rod_inner: Vec3,
@@ -27,10 +35,15 @@ pub struct WishboneHardpoints {
 /// The solved pose of the corner.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WishbonePose {
+    /// Lower ball joint, axle frame (m).
     pub lower_ball_joint: Vec3,
+    /// Upper ball joint, axle frame (m).
     pub upper_ball_joint: Vec3,
+    /// Outer tie-rod joint, axle frame (m).
     pub tie_rod_outer: Vec3,
+    /// Inner tie-rod joint, moved along y by the rack's travel, axle frame (m).
     pub tie_rod_inner: Vec3,
+    /// Wheel centre, axle frame (m).
     pub wheel_centre: Vec3,
     /// Unit spin axis (pointing outboard, +y at design).
     pub spin_axis: Vec3,

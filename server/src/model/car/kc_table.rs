@@ -17,10 +17,12 @@ pub struct CornerKinematics {
     pub camber_rad: f64,
     /// Lateral position of the contact point (half track, m).
     pub contact_y_m: f64,
-    /// Contact point (m) relative to the body, and the kingpin axis with the point where
-    /// it meets the ground plane through the contact point (front only; zero at the rear).
+    /// Contact point (m) in the axle frame of the hardpoints.
     pub contact: [f64; 3],
+    /// Unit vector along the kingpin axis, lower to upper ball joint (+z at the rear).
     pub kingpin_axis: [f64; 3],
+    /// Where the kingpin axis meets the ground plane through the contact point (m; the
+    /// contact point at the rear).
     pub kingpin_ground: [f64; 3],
     /// Rotation of the upright about the kingpin axis (rad).
     pub kingpin_rotation_rad: f64,
@@ -104,12 +106,16 @@ pub struct KcTable {
 /// Grid of a table: (min, step, count).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Grid {
+    /// First value of the grid.
     pub min: f64,
+    /// Spacing of the grid.
     pub step: f64,
+    /// Number of grid values.
     pub count: usize,
 }
 
 impl Grid {
+    /// The `i`-th grid value, `min + i step`.
     pub fn value(&self, i: usize) -> f64 {
         self.min + self.step * i as f64
     }

@@ -9,6 +9,8 @@ use crate::model::plant::{CarPose, Plant, WheelAccel};
 use crate::numerics::rk4;
 use crate::HandwheelError;
 
+/// The high-fidelity car as a [`Plant`]: its state, held at a set speed by its speed
+/// control.
 #[derive(Debug, Clone)]
 pub struct VehiclePlant {
     car: CarModel,
@@ -28,10 +30,12 @@ impl VehiclePlant {
         }
     }
 
+    /// The car model being simulated.
     pub fn car(&self) -> &CarModel {
         &self.car
     }
 
+    /// The car's current state (layout in [`super::chassis`]).
     pub fn state(&self) -> &CarState {
         &self.state
     }
