@@ -154,21 +154,24 @@ def exact_inverse_dynamics(folder):
     return {"frames": int(motion.shape[0]), "max_error_nm": err, "peak_torque_nm": float(peak)}
 
 
+def run_inverse_dynamics_tool(folder):
+    """OpenSim's InverseDynamicsTool run in `folder` from the setup file the export wrote
+    there; its result is `folder/opensim_id/inverse_dynamics.sto`."""
+    cwd = os.getcwd()
+    os.chdir(folder)
+    try:
+        osim.InverseDynamicsTool("inverse_dynamics_setup.xml").run()
+    finally:
+        os.chdir(cwd)
+
+
 def tool_inverse_dynamics(folder, skip_s=0.2):
     """OpenSim's InverseDynamicsTool from the setup file the export wrote."""
     work = tempfile.mkdtemp(prefix="handwheel-id-")
-    try:
-        for f in os.listdir(folder):
-            shutil.copy(os.path.join(folder, f), work)
-        cwd = os.getcwd()
-        os.chdir(work)
-        try:
-            osim.InverseDynamicsTool("inverse_dynamics_setup.xml").run()
-        finally:
-            os.chdir(cwd)
-        _, lab_id, result = read_storage(os.path.join(work, "opensim_id", "inverse_dynamics.sto"))
-    finally:
-        pass
+    for f in os.listdir(folder):
+        shutil.copy(os.path.join(folder, f), work)
+    run_inverse_dynamics_tool(work)
+    _, lab_id, result = read_storage(os.path.join(work, "opensim_id", "inverse_dynamics.sto"))
     _, lab_t, torques = read_storage(os.path.join(folder, "joint_torques.sto"))
     t_end = torques[-1, 0]
     diffs, err = [], 0.0

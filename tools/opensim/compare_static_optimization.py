@@ -34,7 +34,7 @@ import numpy as np
 import opensim as osim
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from check_export import COORDS, read_storage  # noqa: E402
+from check_export import COORDS, read_storage, run_inverse_dynamics_tool  # noqa: E402
 
 
 def table(path):
@@ -127,12 +127,7 @@ def main():
 
     # The same frames shared by handwheel from OpenSim's own inverse dynamics (the torques
     # StaticOptimization balances), so that only the optimisers differ.
-    cwd = os.getcwd()
-    os.chdir(out)
-    try:
-        osim.InverseDynamicsTool("inverse_dynamics_setup.xml").run()
-    finally:
-        os.chdir(cwd)
+    run_inverse_dynamics_tool(out)
     subprocess.run([args.handwheel, "static-optimization", out, "--torques", "opensim_id/inverse_dynamics.sto",
                     "--forces-out", "handwheel_forces_on_opensim_id.sto"] + (["--elbow-wrap"] if wrap else []),
                    check=True, capture_output=True)

@@ -255,36 +255,23 @@ pub fn run_points(
     Ok(rows)
 }
 
-/// The summary figures of a row, in column order.
-pub const FIGURES: [&str; 11] = [
-    "rms_lateral_error_m",
-    "max_abs_theta_sw_deg",
-    "peak_tau_elbow_nm",
-    "peak_tau_shoulder_z_nm",
-    "peak_tau_shoulder_y_nm",
-    "peak_wrist_force_n",
-    "reserve_frames",
-    "co_contraction_index",
-    "steps",
-    "realtime_factor",
-    "wall_s",
-];
+/// A summary figure: its column name and its value.
+pub type Figure = (&'static str, fn(&Summary) -> f64);
 
-fn figures(s: &Summary) -> [f64; 11] {
-    [
-        s.rms_lateral_error_m,
-        s.max_abs_theta_sw_deg,
-        s.peak_tau_nm.elbow,
-        s.peak_tau_nm.shoulder_z,
-        s.peak_tau_nm.shoulder_y,
-        s.peak_wrist_force_n,
-        s.reserve_frames as f64,
-        s.co_contraction_index,
-        s.steps as f64,
-        s.realtime_factor,
-        s.wall_s,
-    ]
-}
+/// The summary figures of a row, in column order.
+pub const FIGURES: [Figure; 11] = [
+    ("rms_lateral_error_m", |s| s.rms_lateral_error_m),
+    ("max_abs_theta_sw_deg", |s| s.max_abs_theta_sw_deg),
+    ("peak_tau_elbow_nm", |s| s.peak_tau_nm.elbow),
+    ("peak_tau_shoulder_z_nm", |s| s.peak_tau_nm.shoulder_z),
+    ("peak_tau_shoulder_y_nm", |s| s.peak_tau_nm.shoulder_y),
+    ("peak_wrist_force_n", |s| s.peak_wrist_force_n),
+    ("reserve_frames", |s| s.reserve_frames as f64),
+    ("co_contraction_index", |s| s.co_contraction_index),
+    ("steps", |s| s.steps as f64),
+    ("realtime_factor", |s| s.realtime_factor),
+    ("wall_s", |s| s.wall_s),
+];
 
 fn csv_field(text: &str) -> String {
     if text.contains([',', '"', '\n']) {
@@ -306,7 +293,7 @@ fn value_text(v: Option<&Value>) -> String {
 pub fn header(columns: &[String]) -> String {
     let mut h = vec!["index".to_string()];
     h.extend(columns.iter().cloned());
-    h.extend(FIGURES.iter().map(|s| s.to_string()));
+    h.extend(FIGURES.iter().map(|(name, _)| name.to_string()));
     h.push("failure".into());
     h.join(",")
 }
@@ -320,7 +307,8 @@ pub fn to_csv(columns: &[String], rows: &[SweepRow]) -> String {
         for c in columns {
             let _ = write!(s, ",{}", value_text(r.values.get(c)));
         }
-        for v in figures(&r.summary) {
+        for (_, figure) in FIGURES {
+            let v = figure(&r.summary);
             let _ = write!(s, ",{v}");
         }
         let _ = writeln!(s, ",{}", r.failure.as_deref().map(csv_field).unwrap_or_default());
