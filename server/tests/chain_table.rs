@@ -7,21 +7,7 @@ use handwheel::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RA
 use handwheel::model::closed_chain::ChainState;
 use handwheel::model::muscle_geometry::MuscleGeometry;
 use handwheel::model::{Model, N_JOINTS, N_MUSCLES};
-
-/// A small deterministic generator (no test depends on a seed it cannot reproduce).
-struct Lcg(u64);
-impl Lcg {
-    fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use handwheel::numerics::Lcg;
 
 fn model() -> Model {
     Model::paper().unwrap()

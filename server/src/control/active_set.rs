@@ -225,3 +225,79 @@ pub fn solve_box_dual(
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::closed_chain::ChainKinematics;
+    use crate::model::muscle_geometry::MuscleGeometry;
+    use crate::model::Model;
+    use crate::numerics::Lcg;
+
+    /// A force-sharing problem of the paper's arm: `A = R diag(Fmax)` at a random wheel
+    /// angle within +-30 deg (default grip), torques that activations in [0.1, 0.9] make
+    /// (so that the muscles can: where they cannot, the caller refines the reserves with a
+    /// second, well-scaled solve), the model's reserves.
+    fn problem(m: &Model, rng: &mut Lcg) -> ([[f64; N_MUSCLES]; N_JOINTS], [f64; N_JOINTS], f64) {
+        let theta = rng.range(-0.5, 0.5);
+        let chain = ChainKinematics::new(m, m.wheel.grip_rad, theta, 0.0).unwrap();
+        let g = MuscleGeometry::new(&m.muscles, &chain.frames, false);
+        let fmax = m.muscles.fmax();
+        let a: [[f64; N_MUSCLES]; N_JOINTS] =
+            std::array::from_fn(|j| std::array::from_fn(|i| g.moment_arms[j][i] * fmax[i]));
+        let reachable: [f64; N_MUSCLES] = std::array::from_fn(|_| rng.range(0.1, 0.9));
+        let t = std::array::from_fn(|j| (0..N_MUSCLES).map(|i| a[j][i] * reachable[i]).sum());
+        let r = m.control.force_sharing.reserve_optimal_torque_nm;
+        (a, t, r * r)
+    }
+
+    #[test]
+    fn the_answer_meets_the_kkt_conditions_of_the_primal() {
+        let (m, mut rng) = (Model::paper().unwrap(), Lcg(17));
+        for _ in 0..300 {
+            let (a, t, r2) = problem(&m, &mut rng);
+            let s = solve_box_dual(&a, &t, r2, [0.0; N_JOINTS]).expect("converges");
+            let scale = 1.0 + t.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            // Primal feasibility: A a + reserves = T, 0 <= a <= 1.
+            for j in 0..N_JOINTS {
+                let made: f64 = (0..N_MUSCLES).map(|i| a[j][i] * s.activations[i]).sum();
+                assert!(
+                    (made + s.reserve_nm[j] - t[j]).abs() <= 1e-9 * scale,
+                    "joint {j}: residual {:e}, reserve {:e}, iterations {}",
+                    made + s.reserve_nm[j] - t[j],
+                    s.reserve_nm[j],
+                    s.iterations
+                );
+            }
+            let at = at(&a, &s.lambda);
+            for i in 0..N_MUSCLES {
+                let x = s.activations[i];
+                assert!((0.0..=1.0).contains(&x));
+                // Stationarity: a - A^T lambda - lower + upper = 0, multipliers >= 0.
+                assert!((x - at[i] - s.lower[i] + s.upper[i]).abs() <= 1e-12 * (1.0 + at[i].abs()));
+                assert!(s.lower[i] >= 0.0 && s.upper[i] >= 0.0);
+                // Complementarity.
+                assert!(s.lower[i] == 0.0 || x == 0.0);
+                assert!(s.upper[i] == 0.0 || x == 1.0);
+            }
+        }
+    }
+
+    #[test]
+    fn a_warm_start_from_the_answer_returns_it_at_once() {
+        let (m, mut rng) = (Model::paper().unwrap(), Lcg(23));
+        for _ in 0..50 {
+            let (a, t, r2) = problem(&m, &mut rng);
+            let cold = solve_box_dual(&a, &t, r2, [0.0; N_JOINTS]).unwrap();
+            let warm = solve_box_dual(&a, &t, r2, cold.lambda).unwrap();
+            assert!(
+                warm.iterations <= 2,
+                "{} iterations from the answer",
+                warm.iterations
+            );
+            for i in 0..N_MUSCLES {
+                assert!((warm.activations[i] - cold.activations[i]).abs() <= 1e-12);
+            }
+        }
+    }
+}

@@ -82,3 +82,69 @@ pub fn solve_box_qp3(p: &Mat3, c: &Vec3, limits: &Vec3) -> Option<BoxQpSolution>
     }
     None
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::numerics::Lcg;
+
+    /// A random strictly convex problem: `P = M^T M + 0.1 I`, `c` large enough that the
+    /// box binds, limits of 0.5 to 2.
+    fn problem(rng: &mut Lcg) -> (Mat3, Vec3, Vec3) {
+        let m = Mat3::from_fn(|_, _| rng.range(-1.0, 1.0));
+        let p = m.transpose() * m + Mat3::identity() * 0.1;
+        let c = Vec3::from_fn(|_, _| rng.range(-6.0, 6.0));
+        let limits = Vec3::from_fn(|_, _| rng.range(0.5, 2.0));
+        (p, c, limits)
+    }
+
+    fn objective(p: &Mat3, c: &Vec3, x: &Vec3) -> f64 {
+        0.5 * x.dot(&(p * x)) + c.dot(x)
+    }
+
+    #[test]
+    fn inside_the_box_the_answer_is_the_unconstrained_minimiser() {
+        let p = Mat3::from_diagonal(&Vec3::new(2.0, 3.0, 4.0));
+        let c = Vec3::new(-1.0, 0.3, 0.5);
+        let s = solve_box_qp3(&p, &c, &Vec3::repeat(10.0)).unwrap();
+        assert!((s.x - Vec3::new(0.5, -0.1, -0.125)).norm() < 1e-15);
+        assert_eq!((s.upper, s.lower), (Vec3::zeros(), Vec3::zeros()));
+    }
+
+    #[test]
+    fn every_answer_meets_the_kkt_conditions_and_beats_feasible_points() {
+        let mut rng = Lcg(3);
+        let mut bound_seen = 0;
+        for _ in 0..500 {
+            let (p, c, limits) = problem(&mut rng);
+            let s = solve_box_qp3(&p, &c, &limits).unwrap();
+            let g = p * s.x + c;
+            for j in 0..3 {
+                assert!(s.x[j].abs() <= limits[j] * (1.0 + 1e-12));
+                assert!(s.upper[j] >= -1e-12 && s.lower[j] >= -1e-12);
+                // Stationarity: grad + upper - lower = 0.
+                assert!((g[j] + s.upper[j] - s.lower[j]).abs() <= 1e-9 * (1.0 + c.norm()));
+                // Complementarity: a multiplier only on its own active bound.
+                assert!(s.upper[j] == 0.0 || (s.x[j] - limits[j]).abs() <= 1e-12 * limits[j]);
+                assert!(s.lower[j] == 0.0 || (s.x[j] + limits[j]).abs() <= 1e-12 * limits[j]);
+            }
+            bound_seen += usize::from(s.upper.iter().chain(s.lower.iter()).any(|m| *m > 0.0));
+            // Optimal: no feasible point is lower.
+            let best = objective(&p, &c, &s.x);
+            for _ in 0..50 {
+                let y = Vec3::from_fn(|j, _| rng.range(-limits[j], limits[j]));
+                assert!(objective(&p, &c, &y) >= best - 1e-12 * (1.0 + best.abs()));
+            }
+        }
+        assert!(
+            bound_seen > 100,
+            "the box bound in only {bound_seen} of 500 problems"
+        );
+    }
+
+    #[test]
+    fn an_indefinite_problem_is_refused() {
+        let p = Mat3::from_diagonal(&Vec3::new(1.0, -1.0, 1.0));
+        assert!(solve_box_qp3(&p, &Vec3::zeros(), &Vec3::repeat(1.0)).is_none());
+    }
+}

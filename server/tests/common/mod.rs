@@ -1,14 +1,3 @@
 //! Helpers shared by the test files.
 
-/// A small deterministic generator (no dependency needed for a handful of draws).
-pub struct Lcg(pub u64);
-
-impl Lcg {
-    pub fn next(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+pub use handwheel::numerics::Lcg;
