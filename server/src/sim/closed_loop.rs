@@ -8,12 +8,10 @@
 //! All model data, solvers and buffers are built in [`Simulation::new`]; a step allocates
 //! nothing.
 
-use std::time::Instant;
-
 use super::manoeuvre::Manoeuvre;
 use super::muscle_command::MuscleCommand;
 use super::params::{PlantKind, RunParams};
-use super::record::{StepRecord, Summary};
+use super::record::StepRecord;
 use crate::control::{
     ForceSharing, ForceSharingConfig, Mpc, MpcConfig, ReflexGains, SharingSolver, TorqueSharing,
     TorqueSharingConfig,
@@ -73,20 +71,6 @@ struct Workspace {
     /// The chain tabulated over the wheel angle (the integration's fast path); `None`:
     /// every stage evaluates the full model.
     table: Option<ChainTable>,
-}
-
-/// A run's records and summary; `failure` says why it stopped early, if it did (the
-/// records then hold everything up to that point).
-#[derive(Debug, Clone)]
-pub struct RunOutput {
-    /// The parameters it ran with.
-    pub params: RunParams,
-    /// One record per control interval, from t = 0.
-    pub records: Vec<StepRecord>,
-    /// Its summary figures (summary.json).
-    pub summary: Summary,
-    /// Why it stopped early, if it did.
-    pub failure: Option<HandwheelError>,
 }
 
 impl<'m> Simulation<'m> {
@@ -473,45 +457,4 @@ impl Stage<'_> {
             steer_torque_nm,
         ))
     }
-}
-
-/// Run a whole simulation. A numerical failure stops the run; what was done before it
-/// is kept in the output, and `failure` says when and why.
-pub fn run(model: &Model, params: &RunParams) -> Result<RunOutput, HandwheelError> {
-    run_with_solver(model, params, SharingSolver::ActiveSet)
-}
-
-/// [`run`] with a chosen solver for the sharing problems (clarabel: the reference).
-pub fn run_with_solver(
-    model: &Model,
-    params: &RunParams,
-    solver: SharingSolver,
-) -> Result<RunOutput, HandwheelError> {
-    let started = Instant::now();
-    let mut sim = Simulation::new(model, params)?.with_solver(solver);
-    let mut records = Vec::with_capacity(sim.n_steps());
-    let mut failure = None;
-    while !sim.is_done() {
-        match sim.step() {
-            Ok(r) => records.push(r),
-            Err(e) => {
-                failure = Some(e);
-                break;
-            }
-        }
-    }
-    let wall_s = started.elapsed().as_secs_f64();
-    let summary = Summary::new(
-        model,
-        params,
-        &records,
-        wall_s,
-        model.control.force_sharing.reserve_report_threshold_nm,
-    );
-    Ok(RunOutput {
-        params: *params,
-        records,
-        summary,
-        failure,
-    })
 }

@@ -7,10 +7,12 @@ pub mod manoeuvre;
 pub(crate) mod muscle_command;
 pub mod params;
 pub mod record;
+pub mod run;
 #[cfg(feature = "sweep")]
 pub mod sweep;
 
-pub use closed_loop::{run, run_with_solver, RunOutput, Simulation};
+pub use closed_loop::Simulation;
 pub use manoeuvre::{Manoeuvre, Scenario};
 pub use params::{ParamSpec, ParamsPatch, PlantKind, RunParams, PARAMS};
 pub use record::{StepRecord, Summary};
+pub use run::{run, run_with_solver, RunOutput};

@@ -11,9 +11,9 @@ use std::fmt::Write;
 use rayon::prelude::*;
 use serde_json::{Map, Value};
 
-use super::closed_loop::run;
 use super::params::{param_names, ParamSpec, ParamsPatch, RunParams};
 use super::record::Summary;
+use super::run::run;
 use crate::model::Model;
 use crate::HandwheelError;
 

@@ -6,6 +6,7 @@ pub mod cases;
 pub mod claims;
 pub(crate) mod document;
 pub mod figures;
+pub(crate) mod measures;
 pub(crate) mod plots;
 
 use std::path::Path;

@@ -1,0 +1,66 @@
+//! A whole run: the closed loop ([`Simulation`]) stepped to its end, its records and
+//! summary. A numerical failure stops the run; what was done before it is kept.
+
+use std::time::Instant;
+
+use super::closed_loop::Simulation;
+use super::params::RunParams;
+use super::record::{StepRecord, Summary};
+use crate::control::SharingSolver;
+use crate::model::Model;
+use crate::HandwheelError;
+
+/// A run's records and summary; `failure` says why it stopped early, if it did (the
+/// records then hold everything up to that point).
+#[derive(Debug, Clone)]
+pub struct RunOutput {
+    /// The parameters it ran with.
+    pub params: RunParams,
+    /// One record per control interval, from t = 0.
+    pub records: Vec<StepRecord>,
+    /// Its summary figures (summary.json).
+    pub summary: Summary,
+    /// Why it stopped early, if it did.
+    pub failure: Option<HandwheelError>,
+}
+
+/// Run a whole simulation. A numerical failure stops the run; what was done before it
+/// is kept in the output, and `failure` says when and why.
+pub fn run(model: &Model, params: &RunParams) -> Result<RunOutput, HandwheelError> {
+    run_with_solver(model, params, SharingSolver::ActiveSet)
+}
+
+/// [`run`] with a chosen solver for the sharing problems (clarabel: the reference).
+pub fn run_with_solver(
+    model: &Model,
+    params: &RunParams,
+    solver: SharingSolver,
+) -> Result<RunOutput, HandwheelError> {
+    let started = Instant::now();
+    let mut sim = Simulation::new(model, params)?.with_solver(solver);
+    let mut records = Vec::with_capacity(sim.n_steps());
+    let mut failure = None;
+    while !sim.is_done() {
+        match sim.step() {
+            Ok(r) => records.push(r),
+            Err(e) => {
+                failure = Some(e);
+                break;
+            }
+        }
+    }
+    let wall_s = started.elapsed().as_secs_f64();
+    let summary = Summary::new(
+        model,
+        params,
+        &records,
+        wall_s,
+        model.control.force_sharing.reserve_report_threshold_nm,
+    );
+    Ok(RunOutput {
+        params: *params,
+        records,
+        summary,
+        failure,
+    })
+}
