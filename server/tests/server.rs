@@ -254,6 +254,8 @@ fn bad_messages() -> Vec<(Value, &'static str)> {
         ),
         (json!({"type": "replay", "recording": "missing.rrd"}), "recording"),
         (json!({"type": "replay"}), "recording"),
+        (json!({"type": "replay", "recording": 5}), "recording"),
+        (json!({"type": "run", "params": null}), "params"),
     ]
 }
 

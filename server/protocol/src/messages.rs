@@ -26,8 +26,9 @@ pub enum ClientMessage {
     /// Run a simulation and stream it.
     Run {
         /// Run parameters by name (any subset; the server's parameter table checks each
-        /// one and names it when it is wrong).
-        #[serde(default)]
+        /// one and names it when it is wrong). Missing: none, `{}`; `null` is not an object
+        /// and is refused by the server.
+        #[serde(default = "no_params")]
         params: Value,
         /// How fast to stream it.
         #[serde(default)]
@@ -44,6 +45,11 @@ pub enum ClientMessage {
     /// Stop the run or replay that is streaming. (A struct variant, so that unknown
     /// fields are refused here too: serde ignores them beside a unit variant.)
     Stop {},
+}
+
+/// The parameters of a `run` message that gives none: an empty object.
+fn no_params() -> Value {
+    Value::Object(Map::new())
 }
 
 /// Server to client. `S` is the run's summary (the server's `Summary`; a client that
@@ -140,7 +146,7 @@ mod tests {
         assert_eq!(
             m,
             ClientMessage::Run {
-                params: Value::Null,
+                params: Value::Object(Map::new()),
                 playback: Playback::Max
             }
         );

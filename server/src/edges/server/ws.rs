@@ -80,6 +80,14 @@ fn parse_message(text: &str) -> Result<ClientMessage, ServerMessage> {
         Some("run" | "replay" | "stop") => {}
         Some(other) => return Err(error("type", format!("`{other}` is not {TYPES}"))),
     }
+    // serde's type errors inside a tagged enum do not name their field: the one field
+    // with a type of its own is checked here.
+    if value.get("recording").is_some_and(|r| !r.is_string()) {
+        return Err(error(
+            "recording",
+            "must be a string: the name of a stored recording",
+        ));
+    }
     if let Some(p) = value.get("playback") {
         serde_json::from_value::<Playback>(p.clone()).map_err(|e| {
             error(
@@ -189,14 +197,7 @@ enum Job {
 fn job_of(state: &AppState, message: &ClientMessage) -> Result<Option<(Job, Playback)>, HandwheelError> {
     Ok(Some(match message {
         ClientMessage::Stop {} => return Ok(None),
-        ClientMessage::Run { params, playback } => {
-            let params = if params.is_null() {
-                &serde_json::json!({})
-            } else {
-                params
-            };
-            (Job::Run(validate_params(state, params)?), *playback)
-        }
+        ClientMessage::Run { params, playback } => (Job::Run(validate_params(state, params)?), *playback),
         ClientMessage::Replay { recording, playback } => (
             Job::Replay(
                 recording_path(state, recording).map_err(|(_, e)| e)?,
