@@ -40,7 +40,7 @@ fn from_error(e: &HandwheelError) -> ServerMessage {
 }
 
 /// A playback mode whose factor is within the server's limits.
-fn check_playback(playback: Playback) -> Result<Playback, ServerMessage> {
+fn check_playback(playback: Playback) -> Result<(), ServerMessage> {
     if let Playback::Paced { factor } = playback {
         if !(MIN_PLAYBACK_FACTOR..=MAX_PLAYBACK_FACTOR).contains(&factor) {
             return Err(error(
@@ -49,7 +49,7 @@ fn check_playback(playback: Playback) -> Result<Playback, ServerMessage> {
             ));
         }
     }
-    Ok(playback)
+    Ok(())
 }
 
 /// The field that a serde error of [`ClientMessage`] names (`unknown field `x``,

@@ -70,11 +70,6 @@ impl ParamSpec {
     pub fn find(name: &str) -> Option<&'static ParamSpec> {
         PARAMS.iter().find(|s| s.name == name)
     }
-
-    /// The spec whose command-line option is `--flag`.
-    pub fn for_flag(flag: &str) -> Option<&'static ParamSpec> {
-        PARAMS.iter().find(|s| s.flag == flag)
-    }
 }
 
 /// Every parameter's name, comma-separated: for error messages.
