@@ -21,3 +21,15 @@ pub fn rot_y(a: f64) -> Mat3 {
 pub fn all_finite(values: &[f64]) -> bool {
     values.iter().all(|v| v.is_finite())
 }
+
+/// Rotation about the unit axis `axis` by `a` (right-handed; Rodrigues' formula).
+pub fn rot_axis(axis: &Vec3, a: f64) -> Mat3 {
+    let (s, c) = a.sin_cos();
+    let k = Mat3::new(0.0, -axis.z, axis.y, axis.z, 0.0, -axis.x, -axis.y, axis.x, 0.0);
+    Mat3::identity() + k * s + k * k * (1.0 - c)
+}
+
+/// The inertia tensor of `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]` (OpenSim's order), kg m^2.
+pub fn inertia_tensor(i: &[f64; 6]) -> Mat3 {
+    Mat3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2])
+}

@@ -6,7 +6,8 @@
 use handwheel::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RAD};
 use handwheel::model::closed_chain::ChainState;
 use handwheel::model::muscle_geometry::MuscleGeometry;
-use handwheel::model::{Model, N_JOINTS, N_MUSCLES};
+use handwheel::model::muscle_geometry::PAPER_MUSCLES;
+use handwheel::model::{Model, MAX_MUSCLES, N_JOINTS};
 use handwheel::numerics::Lcg;
 
 fn model() -> Model {
@@ -28,7 +29,13 @@ fn the_reduced_equation_is_the_full_one() {
             };
             let chain = ChainState::new(&m, grip, theta, theta_dot).unwrap();
             let geometry = MuscleGeometry::new(&m.muscles, &chain.frames, wrap);
-            let forces: [f64; N_MUSCLES] = std::array::from_fn(|_| rng.range(0.0, 300.0));
+            let forces: [f64; MAX_MUSCLES] = std::array::from_fn(|i| {
+                if i < PAPER_MUSCLES {
+                    rng.range(0.0, 300.0)
+                } else {
+                    0.0
+                }
+            });
             let reserve: [f64; N_JOINTS] = std::array::from_fn(|_| rng.range(-5.0, 5.0));
             let steer = rng.range(-3.0, 3.0);
             let muscle_tau = geometry.joint_torques(&forces);
@@ -39,7 +46,7 @@ fn the_reduced_equation_is_the_full_one() {
             worst = worst.max((full - reduced).abs() / scale);
             let v_full = geometry.lengthening_velocities(&chain.qd);
             let v_reduced = r.lengthening_velocities(theta_dot);
-            for i in 0..N_MUSCLES {
+            for i in 0..PAPER_MUSCLES {
                 assert!(
                     (v_full[i] - v_reduced[i]).abs() < 1e-12,
                     "muscle {i}: {} vs {}",
@@ -63,7 +70,7 @@ fn lengthening_velocity_per_wheel_rate_is_minus_the_lengths_derivative() {
             let r = ReducedChain::from_model(&m, grip, theta, wrap).unwrap();
             let up = ReducedChain::from_model(&m, grip, theta + h, wrap).unwrap();
             let down = ReducedChain::from_model(&m, grip, theta - h, wrap).unwrap();
-            for i in 0..N_MUSCLES {
+            for i in 0..PAPER_MUSCLES {
                 let fd = (up.lengths_m[i] - down.lengths_m[i]) / (2.0 * h);
                 let arm = r.wheel_moment_arms_m[i];
                 assert!(
@@ -92,7 +99,7 @@ fn interpolation_is_far_below_the_integration_error() {
                 let Some(t) = table.at(&m, theta) else {
                     continue;
                 };
-                for i in 0..N_MUSCLES {
+                for i in 0..PAPER_MUSCLES {
                     worst_length_m = worst_length_m.max((t.lengths_m[i] - exact.lengths_m[i]).abs());
                     worst_arm_m =
                         worst_arm_m.max((t.wheel_moment_arms_m[i] - exact.wheel_moment_arms_m[i]).abs());

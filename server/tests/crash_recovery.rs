@@ -313,7 +313,7 @@ fn a_partial_recording_without_frames_is_removed_and_one_with_frames_is_finished
         half.log_frame(&protocol::frame_from_signals(
             &model,
             &params,
-            &protocol::signals_of(r),
+            &protocol::signals_of(r, model.muscles.len()),
         ))
         .unwrap();
         if half.chunk_full() {
@@ -341,6 +341,9 @@ fn a_partial_recording_without_frames_is_removed_and_one_with_frames_is_finished
     assert_eq!(recovered.rows.len(), 100);
     assert!(recovered.summary.unwrap().interrupted);
     // Exactly the run's first second.
-    let first: Vec<Vec<f64>> = out.records[..100].iter().map(protocol::signals_of).collect();
+    let first: Vec<Vec<f64>> = out.records[..100]
+        .iter()
+        .map(|r| protocol::signals_of(r, model.muscles.len()))
+        .collect();
     assert_eq!(recovered.rows, first);
 }

@@ -16,7 +16,7 @@ use handwheel::control::{
 };
 use handwheel::model::closed_chain::ChainState;
 use handwheel::model::kinematics::ArmFrames;
-use handwheel::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
+use handwheel::model::muscle_geometry::{MuscleGeometry, MAX_MUSCLES, PAPER_MUSCLES};
 use handwheel::model::Model;
 use handwheel::sim::{run_with_solver, ParamsPatch, RunParams};
 
@@ -35,14 +35,14 @@ fn compare(
     let a = fast.solve(g, tau).unwrap();
     let b = reference.solve(g, tau).unwrap();
     let fmax = m.muscles.fmax();
-    let df = (0..N_MUSCLES)
+    let df = (0..PAPER_MUSCLES)
         .map(|i| (a.forces_n[i] - b.forces_n[i]).abs() / fmax[i])
         .fold(0.0, f64::max);
     let used = |r: &[f64; 3]| r.iter().any(|x| x.abs() > 1e-4);
     let dr = (0..3)
         .map(|j| (a.reserve_nm[j] - b.reserve_nm[j]).abs())
         .fold(0.0, f64::max);
-    assert!((0..N_MUSCLES).all(|i| a.forces_n[i] >= 0.0 && a.forces_n[i] <= fmax[i]));
+    assert!((0..PAPER_MUSCLES).all(|i| a.forces_n[i] >= 0.0 && a.forces_n[i] <= fmax[i]));
     let working = a.reserve_nm.iter().any(|x| x.abs() > 1e-6);
     (df, used(&a.reserve_nm) == used(&b.reserve_nm), dr, working)
 }
@@ -66,7 +66,13 @@ fn active_set_equals_clarabel_on_random_feasible_and_infeasible_problems() {
             ];
             let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), wrap);
             // Feasible: the torques of admissible forces.
-            let f: [f64; N_MUSCLES] = std::array::from_fn(|i| rng.next() * 0.8 * fmax[i]);
+            let f: [f64; MAX_MUSCLES] = std::array::from_fn(|i| {
+                if i < PAPER_MUSCLES {
+                    rng.next() * 0.8 * fmax[i]
+                } else {
+                    0.0
+                }
+            });
             let tau = g.joint_torques(&f);
             let (df, same, dr, working) = compare(&m, &mut fast, &mut reference, &g, &tau);
             assert!(same && !working, "reserves on a feasible problem");
@@ -153,7 +159,7 @@ fn active_set_equals_clarabel_on_every_frame_of_the_paper_cases() {
         let fmax = m.muscles.fmax();
         let mut run_diff = 0.0_f64;
         for (a, b) in out.records.iter().zip(&reference_run.records) {
-            for i in 0..N_MUSCLES {
+            for i in 0..PAPER_MUSCLES {
                 run_diff = run_diff.max((a.forces_n[i] - b.forces_n[i]).abs() / fmax[i]);
             }
         }

@@ -8,7 +8,7 @@
 use handwheel::math::Vec3;
 use handwheel::model::closed_chain::ChainKinematics;
 use handwheel::model::kinematics::ArmFrames;
-use handwheel::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
+use handwheel::model::muscle_geometry::{MuscleGeometry, MAX_MUSCLES, PAPER_MUSCLES};
 use handwheel::model::Model;
 
 fn model() -> Model {
@@ -24,7 +24,7 @@ const POSES: [[f64; 3]; 4] = [
 
 /// Each muscle's moment arm about joint `j` at `q`, `-dl/dq_j` by central differences
 /// of the lengths (step 1e-6 rad).
-fn fd_moment_arms(m: &Model, q: [f64; 3], wrap: bool, j: usize) -> [f64; N_MUSCLES] {
+fn fd_moment_arms(m: &Model, q: [f64; 3], wrap: bool, j: usize) -> [f64; MAX_MUSCLES] {
     let h = 1e-6;
     let (mut qp, mut qm) = (q, q);
     qp[j] += h;
@@ -42,7 +42,7 @@ fn moment_arms_are_minus_length_derivatives() {
             let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), wrap);
             for j in 0..3 {
                 let arms = fd_moment_arms(&m, q, wrap, j);
-                for i in 0..N_MUSCLES {
+                for i in 0..PAPER_MUSCLES {
                     let fd = arms[i];
                     let err = (fd - g.moment_arms[j][i]).abs();
                     assert!(
@@ -69,7 +69,7 @@ fn lengthening_velocity_is_the_time_derivative_of_length() {
         let v = g.lengthening_velocities(&qd);
         let lp = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, step(dt)), wrap).lengths();
         let lm = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, step(-dt)), wrap).lengths();
-        for i in 0..N_MUSCLES {
+        for i in 0..PAPER_MUSCLES {
             assert!((v[i] - (lp[i] - lm[i]) / (2.0 * dt)).abs() < 1e-8);
         }
     }
@@ -84,7 +84,7 @@ fn virtual_work_straight_lines() {
     for q in POSES {
         let frames = ArmFrames::new(&m.arm, q);
         let g = MuscleGeometry::new(&m.muscles, &frames, false);
-        let forces: [f64; N_MUSCLES] = std::array::from_fn(|i| 10.0 + 7.0 * i as f64);
+        let forces: [f64; MAX_MUSCLES] = std::array::from_fn(|i| 10.0 + 7.0 * i as f64);
         let tau = g.joint_torques(&forces);
         let mut tau_statics = [0.0; 3];
         for (i, mu) in m.muscles.muscles.iter().enumerate() {
@@ -119,13 +119,13 @@ fn virtual_work_straight_lines() {
 #[test]
 fn virtual_work_wrapped_paths() {
     let m = model();
-    let forces: [f64; N_MUSCLES] = std::array::from_fn(|i| 5.0 + 3.0 * i as f64);
+    let forces: [f64; MAX_MUSCLES] = std::array::from_fn(|i| 5.0 + 3.0 * i as f64);
     for q in POSES {
         let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), true);
         let qd = [0.2, 0.7, -1.1];
         let v = g.lengthening_velocities(&qd);
         let tau = g.joint_torques(&forces);
-        let muscle_power: f64 = (0..N_MUSCLES).map(|i| forces[i] * v[i]).sum();
+        let muscle_power: f64 = (0..PAPER_MUSCLES).map(|i| forces[i] * v[i]).sum();
         let joint_power: f64 = (0..3).map(|j| tau[j] * qd[j]).sum();
         assert!((muscle_power + joint_power).abs() < 1e-12);
     }
@@ -182,7 +182,7 @@ fn strength_is_the_virtual_work_of_every_muscle_that_pulls_that_way_at_full_forc
                 // differences, then the muscles that pull each way at Fmax.
                 let arms = fd_moment_arms(&m, q, wrap, j);
                 let (mut pos, mut neg) = (0.0, 0.0);
-                for i in 0..N_MUSCLES {
+                for i in 0..PAPER_MUSCLES {
                     let r = arms[i];
                     if r > 0.0 {
                         pos += r * fmax[i];
@@ -210,11 +210,11 @@ fn strength_is_the_virtual_work_of_every_muscle_that_pulls_that_way_at_full_forc
 fn a_posture_is_read_over_the_default_or_refused_naming_posture() {
     use handwheel::model::strength::parse_posture;
     let base = [0.1, 0.2, 0.3];
-    let q = parse_posture("elbow=90, shoulder_y=-40", base).unwrap();
+    let q = parse_posture("elbow=90, shoulder_y=-40", handwheel::model::JOINT_NAMES, base).unwrap();
     assert_eq!(q[0], 0.1);
     assert!((q[1] + 40f64.to_radians()).abs() < 1e-15 && (q[2] - 90f64.to_radians()).abs() < 1e-15);
     for bad in ["elbow", "wrist=10", "elbow=x", "elbow=181", "elbow=nan"] {
-        let e = parse_posture(bad, base).unwrap_err();
+        let e = parse_posture(bad, handwheel::model::JOINT_NAMES, base).unwrap_err();
         assert!(
             matches!(e, handwheel::HandwheelError::InvalidParameter { ref field, .. } if field == "posture"),
             "{bad}: {e}"

@@ -87,7 +87,12 @@ async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
     let lib = run(&server.model, &p).unwrap();
     assert_eq!(frames.len(), lib.records.len());
     for (f, r) in frames.iter().zip(&lib.records) {
-        assert_eq!(f.signals, protocol::signals_of(r), "frame at t = {}", f.t);
+        assert_eq!(
+            f.signals,
+            protocol::signals_of(r, server.model.muscles.len()),
+            "frame at t = {}",
+            f.t
+        );
     }
 
     // The recording, read back with the rerun crates, holds the CSV's numbers exactly.
@@ -96,7 +101,7 @@ async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
     assert_eq!(rec.params, p);
     assert_eq!(rec.rows.len(), lib.records.len());
     for (row, r) in rec.rows.iter().zip(&lib.records) {
-        let csv = handwheel::edges::csv::row(r);
+        let csv = handwheel::edges::csv::row(r, server.model.muscles.len());
         assert_eq!(&row[..csv.len()], &csv[..]);
     }
 

@@ -7,7 +7,7 @@ use handwheel::control::qp::DenseQp;
 use handwheel::control::{Criterion, ForceSharing, ForceSharingConfig, TorqueSharing, TorqueSharingConfig};
 use handwheel::model::closed_chain::ChainState;
 use handwheel::model::kinematics::ArmFrames;
-use handwheel::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
+use handwheel::model::muscle_geometry::{MuscleGeometry, MAX_MUSCLES, PAPER_MUSCLES};
 use handwheel::model::Model;
 
 fn model() -> Model {
@@ -31,7 +31,7 @@ fn assert_kkt(m: &Model, g: &MuscleGeometry, tau: &[f64; 3], share: &handwheel::
     let fmax = m.muscles.fmax();
     let r_opt = m.control.force_sharing.reserve_optimal_torque_nm;
     let z = share.equality_multipliers;
-    for i in 0..N_MUSCLES {
+    for i in 0..PAPER_MUSCLES {
         let a = share.forces_n[i] / fmax[i];
         let (lo, hi) = (share.lower_multipliers[i], share.upper_multipliers[i]);
         let grad: f64 = (0..3).map(|j| g.moment_arms[j][i] * fmax[i] * z[j]).sum();
@@ -57,7 +57,7 @@ fn assert_kkt(m: &Model, g: &MuscleGeometry, tau: &[f64; 3], share: &handwheel::
             assert!((rho + r_opt * z[j]).abs() < 1e-6, "stationarity, reserve {j}");
         } // else: the reserves are the least shortfall, checked by the caller
 
-        let muscle: f64 = (0..N_MUSCLES)
+        let muscle: f64 = (0..PAPER_MUSCLES)
             .map(|i| g.moment_arms[j][i] * share.forces_n[i])
             .sum();
         let residual = muscle + share.reserve_nm[j] - tau[j];
@@ -80,7 +80,13 @@ fn feasible_torques_are_met_by_muscles_alone() {
         for q in [[0.02, 0.3, 1.43], [0.17, 0.17, 1.14], [0.13, 0.6, 1.46]] {
             let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), wrap);
             for _ in 0..20 {
-                let f_true: [f64; N_MUSCLES] = std::array::from_fn(|i| (0.05 + 0.5 * rng.next()) * fmax[i]);
+                let f_true: [f64; MAX_MUSCLES] = std::array::from_fn(|i| {
+                    if i < PAPER_MUSCLES {
+                        (0.05 + 0.5 * rng.next()) * fmax[i]
+                    } else {
+                        0.0
+                    }
+                });
                 let tau = g.joint_torques(&f_true);
                 let share = fs.solve(&g, &tau).unwrap();
                 assert_kkt(&m, &g, &tau, &share);
@@ -95,8 +101,9 @@ fn feasible_torques_are_met_by_muscles_alone() {
                     assert!(share.reserve_nm[j].abs() < 1e-6);
                 }
                 // Optimal: no more costly than the forces that generated T.
-                let cost =
-                    |f: &[f64; N_MUSCLES]| (0..N_MUSCLES).map(|i| (f[i] / fmax[i]).powi(2)).sum::<f64>();
+                let cost = |f: &[f64; MAX_MUSCLES]| {
+                    (0..PAPER_MUSCLES).map(|i| (f[i] / fmax[i]).powi(2)).sum::<f64>()
+                };
                 assert!(cost(&share.forces_n) <= cost(&f_true) + 1e-9);
             }
         }
@@ -121,33 +128,33 @@ fn infeasible_torques_use_reserves_and_stay_finite() {
             "reserves carry the shortfall: {:?}",
             share.reserve_nm
         );
-        assert!((0..N_MUSCLES).all(|i| share.forces_n[i] >= 0.0 && share.forces_n[i] <= fmax[i]));
+        assert!((0..PAPER_MUSCLES).all(|i| share.forces_n[i] >= 0.0 && share.forces_n[i] <= fmax[i]));
         assert_kkt(&m, &g, &tau, &share);
         // The reserves are the least shortfall: an independent QP that minimises only
         // |tau_res|^2 over every admissible muscle force gives the same reserves.
-        let mut phase1 = DenseQp::new(N_MUSCLES + 3, 3, 2 * N_MUSCLES);
-        for i in 0..N_MUSCLES {
+        let mut phase1 = DenseQp::new(PAPER_MUSCLES + 3, 3, 2 * PAPER_MUSCLES);
+        for i in 0..PAPER_MUSCLES {
             phase1.set_p(i, i, 0.0);
-            for row in 0..3 + 2 * N_MUSCLES {
+            for row in 0..3 + 2 * PAPER_MUSCLES {
                 phase1.set_a(row, i, 0.0);
             }
             phase1.set_a(3 + i, i, -1.0);
             phase1.set_b(3 + i, 0.0);
-            phase1.set_a(3 + N_MUSCLES + i, i, 1.0);
-            phase1.set_b(3 + N_MUSCLES + i, fmax[i]);
+            phase1.set_a(3 + PAPER_MUSCLES + i, i, 1.0);
+            phase1.set_b(3 + PAPER_MUSCLES + i, fmax[i]);
         }
         for j in 0..3 {
-            for row in 0..3 + 2 * N_MUSCLES {
-                phase1.set_a(row, N_MUSCLES + j, if row == j { 1.0 } else { 0.0 });
+            for row in 0..3 + 2 * PAPER_MUSCLES {
+                phase1.set_a(row, PAPER_MUSCLES + j, if row == j { 1.0 } else { 0.0 });
             }
-            for i in 0..N_MUSCLES {
+            for i in 0..PAPER_MUSCLES {
                 phase1.set_a(j, i, g.moment_arms[j][i]);
             }
             phase1.set_b(j, tau[j]);
         }
         let (x, _) = phase1.solve().unwrap();
         for j in 0..3 {
-            let least = x[N_MUSCLES + j];
+            let least = x[PAPER_MUSCLES + j];
             // They differ by optimal_torque^2 times the muscles' marginal cost (~1e-6 x 50 here).
             assert!(
                 (share.reserve_nm[j] - least).abs() < 1e-4 + 1e-5 * least.abs(),

@@ -19,7 +19,7 @@
 // Index loops mirror the matrix notation of the KKT systems.
 #![allow(clippy::needless_range_loop)]
 
-use crate::model::{N_JOINTS, N_MUSCLES};
+use crate::model::{MAX_MUSCLES, N_JOINTS};
 use crate::numerics::settings::{ActiveSetSettings, SolverSettings};
 use crate::numerics::Bound;
 
@@ -29,24 +29,24 @@ const SETTINGS: ActiveSetSettings = SolverSettings::DEFAULT.active_set;
 /// The solution of one problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoxDualSolution {
-    pub activations: [f64; N_MUSCLES],
+    pub activations: [f64; MAX_MUSCLES],
     /// `r^2 lambda`: the reserves' torques (N m).
     pub reserve_nm: [f64; N_JOINTS],
     pub lambda: [f64; N_JOINTS],
     /// Multipliers of `a >= 0` and `a <= 1`.
-    pub lower: [f64; N_MUSCLES],
-    pub upper: [f64; N_MUSCLES],
+    pub lower: [f64; MAX_MUSCLES],
+    pub upper: [f64; MAX_MUSCLES],
     pub iterations: usize,
 }
 
-fn at(a: &[[f64; N_MUSCLES]; N_JOINTS], lambda: &[f64; N_JOINTS]) -> [f64; N_MUSCLES] {
+fn at(a: &[[f64; MAX_MUSCLES]; N_JOINTS], lambda: &[f64; N_JOINTS]) -> [f64; MAX_MUSCLES] {
     std::array::from_fn(|i| a[0][i] * lambda[0] + a[1][i] * lambda[1] + a[2][i] * lambda[2])
 }
 
 /// Solve `(A_F A_F^T + r^2 I) d = rhs` by Cholesky (the matrix is SPD: r^2 > 0).
 fn kkt_step(
-    a: &[[f64; N_MUSCLES]; N_JOINTS],
-    bounds: &[Bound; N_MUSCLES],
+    a: &[[f64; MAX_MUSCLES]; N_JOINTS],
+    bounds: &[Bound; MAX_MUSCLES],
     r2: f64,
     rhs: &[f64; N_JOINTS],
 ) -> Option<[f64; N_JOINTS]> {
@@ -103,11 +103,11 @@ fn kkt_step(
 /// Dual objective `lambda.T - r^2/2 |lambda|^2 - sum psi(s_i)`, `s = A^T lambda`, with
 /// `psi(s) = max over a in [0, 1] of (s a - a^2/2)`.
 fn dual(
-    _a: &[[f64; N_MUSCLES]; N_JOINTS],
+    _a: &[[f64; MAX_MUSCLES]; N_JOINTS],
     t: &[f64; N_JOINTS],
     r2: f64,
     lambda: &[f64; N_JOINTS],
-    s: &[f64; N_MUSCLES],
+    s: &[f64; MAX_MUSCLES],
 ) -> f64 {
     let psi: f64 = s
         .iter()
@@ -130,15 +130,15 @@ fn dual(
 /// The gradient of the dual, `T - r^2 lambda - A clamp(A^T lambda)` (minus F), and its
 /// largest component.
 fn gradient(
-    a: &[[f64; N_MUSCLES]; N_JOINTS],
+    a: &[[f64; MAX_MUSCLES]; N_JOINTS],
     t: &[f64; N_JOINTS],
     r2: f64,
     lambda: &[f64; N_JOINTS],
-    s: &[f64; N_MUSCLES],
+    s: &[f64; MAX_MUSCLES],
 ) -> ([f64; N_JOINTS], f64) {
     let g: [f64; N_JOINTS] = std::array::from_fn(|j| {
         t[j] - r2 * lambda[j]
-            - (0..N_MUSCLES)
+            - (0..MAX_MUSCLES)
                 .map(|i| a[j][i] * s[i].clamp(0.0, 1.0))
                 .sum::<f64>()
     });
@@ -153,7 +153,7 @@ fn gradient(
 /// the active set is exact and ends the solve; otherwise the step is shortened until the
 /// dual objective rises (a semismooth Newton method on the dual).
 pub fn solve_box_dual(
-    a: &[[f64; N_MUSCLES]; N_JOINTS],
+    a: &[[f64; MAX_MUSCLES]; N_JOINTS],
     t: &[f64; N_JOINTS],
     r2: f64,
     mut lambda: [f64; N_JOINTS],
@@ -162,7 +162,7 @@ pub fn solve_box_dual(
         lambda = [0.0; N_JOINTS];
     }
     let scale = 1.0 + t.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    let done = |lambda: [f64; N_JOINTS], s: [f64; N_MUSCLES], iterations: usize| BoxDualSolution {
+    let done = |lambda: [f64; N_JOINTS], s: [f64; MAX_MUSCLES], iterations: usize| BoxDualSolution {
         activations: std::array::from_fn(|i| s[i].clamp(0.0, 1.0)),
         reserve_nm: std::array::from_fn(|j| r2 * lambda[j]),
         lambda,
@@ -172,7 +172,7 @@ pub fn solve_box_dual(
     };
     let mut s = at(a, &lambda);
     for iteration in 1..=SETTINGS.max_iterations {
-        let bounds: [Bound; N_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
+        let bounds: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
         let (grad, norm) = gradient(a, t, r2, &lambda, &s);
         if norm <= SETTINGS.gradient_tol * scale {
             return Some(done(lambda, s, iteration));
@@ -180,7 +180,7 @@ pub fn solve_box_dual(
         let d = kkt_step(a, &bounds, r2, &grad)?;
         let full: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
         let s_full = at(a, &full);
-        if (0..N_MUSCLES).all(|i| Bound::of_unit(s_full[i]) == bounds[i]) {
+        if (0..MAX_MUSCLES).all(|i| Bound::of_unit(s_full[i]) == bounds[i]) {
             // Same active set after the exact step of that active set: the solution, up to
             // the rounding of a system whose reserve directions are weighted by r^2 only.
             // Iterative refinement on the same active set removes that rounding.
@@ -194,7 +194,7 @@ pub fn solve_box_dual(
                 let next: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
                 let s_next = at(a, &next);
                 let (_, n) = gradient(a, t, r2, &next, &s_next);
-                if n >= norm || (0..N_MUSCLES).any(|i| Bound::of_unit(s_next[i]) != bounds[i]) {
+                if n >= norm || (0..MAX_MUSCLES).any(|i| Bound::of_unit(s_next[i]) != bounds[i]) {
                     break;
                 }
                 (lambda, s, norm) = (next, s_next, n);
@@ -238,15 +238,15 @@ mod tests {
     /// angle within +-30 deg (default grip), torques that activations in [0.1, 0.9] make
     /// (so that the muscles can: where they cannot, the caller refines the reserves with a
     /// second, well-scaled solve), the model's reserves.
-    fn problem(m: &Model, rng: &mut Lcg) -> ([[f64; N_MUSCLES]; N_JOINTS], [f64; N_JOINTS], f64) {
+    fn problem(m: &Model, rng: &mut Lcg) -> ([[f64; MAX_MUSCLES]; N_JOINTS], [f64; N_JOINTS], f64) {
         let theta = rng.range(-0.5, 0.5);
         let chain = ChainKinematics::new(m, m.wheel.grip_rad, theta, 0.0).unwrap();
         let g = MuscleGeometry::new(&m.muscles, &chain.frames, false);
         let fmax = m.muscles.fmax();
-        let a: [[f64; N_MUSCLES]; N_JOINTS] =
+        let a: [[f64; MAX_MUSCLES]; N_JOINTS] =
             std::array::from_fn(|j| std::array::from_fn(|i| g.moment_arms[j][i] * fmax[i]));
-        let reachable: [f64; N_MUSCLES] = std::array::from_fn(|_| rng.range(0.1, 0.9));
-        let t = std::array::from_fn(|j| (0..N_MUSCLES).map(|i| a[j][i] * reachable[i]).sum());
+        let reachable: [f64; MAX_MUSCLES] = std::array::from_fn(|_| rng.range(0.1, 0.9));
+        let t = std::array::from_fn(|j| (0..MAX_MUSCLES).map(|i| a[j][i] * reachable[i]).sum());
         let r = m.control.force_sharing.reserve_optimal_torque_nm;
         (a, t, r * r)
     }
@@ -260,7 +260,7 @@ mod tests {
             let scale = 1.0 + t.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             // Primal feasibility: A a + reserves = T, 0 <= a <= 1.
             for j in 0..N_JOINTS {
-                let made: f64 = (0..N_MUSCLES).map(|i| a[j][i] * s.activations[i]).sum();
+                let made: f64 = (0..MAX_MUSCLES).map(|i| a[j][i] * s.activations[i]).sum();
                 assert!(
                     (made + s.reserve_nm[j] - t[j]).abs() <= 1e-9 * scale,
                     "joint {j}: residual {:e}, reserve {:e}, iterations {}",
@@ -270,7 +270,7 @@ mod tests {
                 );
             }
             let at = at(&a, &s.lambda);
-            for i in 0..N_MUSCLES {
+            for i in 0..MAX_MUSCLES {
                 let x = s.activations[i];
                 assert!((0.0..=1.0).contains(&x));
                 // Stationarity: a - A^T lambda - lower + upper = 0, multipliers >= 0.
@@ -295,7 +295,7 @@ mod tests {
                 "{} iterations from the answer",
                 warm.iterations
             );
-            for i in 0..N_MUSCLES {
+            for i in 0..MAX_MUSCLES {
                 assert!((warm.activations[i] - cold.activations[i]).abs() <= 1e-12);
             }
         }

@@ -20,12 +20,11 @@
 
 use super::active_set::solve_box_dual;
 use super::qp::{DenseQp, QpFailure};
-use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
+use crate::model::muscle_geometry::{MuscleGeometry, MAX_MUSCLES};
 use crate::model::{Model, N_JOINTS};
 use crate::numerics::settings::{ForceSharingSettings, SolverSettings};
 use crate::numerics::Bound;
 
-const N_VARS: usize = N_MUSCLES + N_JOINTS;
 /// The solver's tolerances and limits.
 const SETTINGS: ForceSharingSettings = SolverSettings::DEFAULT.force_sharing;
 
@@ -33,8 +32,10 @@ const SETTINGS: ForceSharingSettings = SolverSettings::DEFAULT.force_sharing;
 /// reserve actuators' scale.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceSharingConfig {
-    /// Each muscle's maximal isometric force Fmax (N, Table 1).
-    pub fmax_n: [f64; N_MUSCLES],
+    /// Each muscle's maximal isometric force Fmax (N, Table 1); zero past `n_muscles`.
+    pub fmax_n: [f64; MAX_MUSCLES],
+    /// How many muscles the set has.
+    pub n_muscles: usize,
     /// The reserve actuators' optimal torque (N m): the scale of their penalty, as OpenSim's.
     pub reserve_optimal_torque_nm: f64,
 }
@@ -43,15 +44,15 @@ pub struct ForceSharingConfig {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceShare {
     /// Each muscle's force (N), in Table 1's order.
-    pub forces_n: [f64; N_MUSCLES],
+    pub forces_n: [f64; MAX_MUSCLES],
     /// The reserve actuators' torques (N m) where the muscles cannot make the joint torques.
     pub reserve_nm: [f64; N_JOINTS],
     /// Multipliers of `R f + tau_res = T` in the scaled problem (KKT checks).
     pub equality_multipliers: [f64; N_JOINTS],
     /// Multipliers of `-a <= 0`.
-    pub lower_multipliers: [f64; N_MUSCLES],
+    pub lower_multipliers: [f64; MAX_MUSCLES],
     /// Multipliers of `a <= 1`.
-    pub upper_multipliers: [f64; N_MUSCLES],
+    pub upper_multipliers: [f64; MAX_MUSCLES],
 }
 
 impl ForceSharingConfig {
@@ -59,6 +60,7 @@ impl ForceSharingConfig {
     pub fn from_model(model: &Model) -> Self {
         Self {
             fmax_n: model.muscles.fmax(),
+            n_muscles: model.muscles.len(),
             reserve_optimal_torque_nm: model.control.force_sharing.reserve_optimal_torque_nm,
         }
     }
@@ -83,7 +85,7 @@ pub struct ForceSharing {
     qp: DenseQp,
     solver: SharingSolver,
     /// `A = R diag(Fmax)` of the current solve.
-    a: [[f64; N_MUSCLES]; N_JOINTS],
+    a: [[f64; MAX_MUSCLES]; N_JOINTS],
     /// Warm starts of the first and the refining solve.
     lambda: [f64; N_JOINTS],
     lambda_refine: [f64; N_JOINTS],
@@ -95,29 +97,31 @@ impl ForceSharing {
     /// The solver for `config`, with the active-set solver.
     pub fn new(config: ForceSharingConfig) -> Self {
         // P = I (diagonal), c = 0; rows: R Fmax a + r_opt rho = T (dense in a), then the
-        // bounds -a <= 0 and a <= 1 (one entry each).
+        // bounds -a <= 0 and a <= 1 (one entry each). Variables: the set's n activations,
+        // then the reserves.
+        let n = config.n_muscles;
         let a_pattern = |row: usize, col: usize| {
             if row < N_JOINTS {
-                col < N_MUSCLES || col == N_MUSCLES + row
+                col < n || col == n + row
             } else {
-                col == (row - N_JOINTS) % N_MUSCLES
+                col == (row - N_JOINTS) % n
             }
         };
-        let mut qp = DenseQp::with_pattern(N_VARS, N_JOINTS, 2 * N_MUSCLES, |_, _| false, a_pattern);
-        for i in 0..N_MUSCLES {
+        let mut qp = DenseQp::with_pattern(n + N_JOINTS, N_JOINTS, 2 * n, |_, _| false, a_pattern);
+        for i in 0..n {
             qp.set_a(N_JOINTS + i, i, -1.0);
             qp.set_b(N_JOINTS + i, 0.0);
-            qp.set_a(N_JOINTS + N_MUSCLES + i, i, 1.0);
-            qp.set_b(N_JOINTS + N_MUSCLES + i, 1.0);
+            qp.set_a(N_JOINTS + n + i, i, 1.0);
+            qp.set_b(N_JOINTS + n + i, 1.0);
         }
         for j in 0..N_JOINTS {
-            qp.set_a(j, N_MUSCLES + j, config.reserve_optimal_torque_nm);
+            qp.set_a(j, n + j, config.reserve_optimal_torque_nm);
         }
         Self {
             config,
             qp,
             solver: SharingSolver::ActiveSet,
-            a: [[0.0; N_MUSCLES]; N_JOINTS],
+            a: [[0.0; MAX_MUSCLES]; N_JOINTS],
             lambda: [0.0; N_JOINTS],
             lambda_refine: [0.0; N_JOINTS],
             fallbacks: 0,
@@ -157,7 +161,7 @@ impl ForceSharing {
 
     fn solve_active_set(&mut self, geometry: &MuscleGeometry, tau: &[f64; N_JOINTS]) -> Option<ForceShare> {
         for j in 0..N_JOINTS {
-            for i in 0..N_MUSCLES {
+            for i in 0..MAX_MUSCLES {
                 self.a[j][i] = geometry.moment_arms[j][i] * self.config.fmax_n[i];
             }
         }
@@ -202,15 +206,17 @@ impl ForceSharing {
         self.qp.solve()?;
         let (x, z) = self.qp.last_solution();
         let r_opt = self.config.reserve_optimal_torque_nm;
+        let n = self.config.n_muscles;
+        let of_set = |i: usize, v: f64| if i < n { v } else { 0.0 };
         let raw = Polished {
-            activations: std::array::from_fn(|i| x[i].clamp(0.0, 1.0)),
-            reserve_nm: std::array::from_fn(|j| x[N_MUSCLES + j] * r_opt),
+            activations: std::array::from_fn(|i| of_set(i, x[i.min(n)].clamp(0.0, 1.0))),
+            reserve_nm: std::array::from_fn(|j| x[n + j] * r_opt),
             equality: std::array::from_fn(|j| z[j]),
-            lower: std::array::from_fn(|i| z[N_JOINTS + i]),
-            upper: std::array::from_fn(|i| z[N_JOINTS + N_MUSCLES + i]),
+            lower: std::array::from_fn(|i| of_set(i, z[N_JOINTS + i.min(n)])),
+            upper: std::array::from_fn(|i| of_set(i, z[N_JOINTS + n + i.min(n - 1)])),
         };
-        let mut state: [Bound; N_MUSCLES] = std::array::from_fn(|i| {
-            if raw.lower[i] > x[i] {
+        let mut state: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| {
+            if i >= n || raw.lower[i] > x[i] {
                 Bound::Lower
             } else if raw.upper[i] > 1.0 - x[i] {
                 Bound::Upper
@@ -227,7 +233,7 @@ impl ForceSharing {
         for _ in 0..SETTINGS.polish_passes {
             let mut m = nalgebra::Matrix3::<f64>::identity() * (r_opt * r_opt);
             let mut rhs = nalgebra::Vector3::from(*tau);
-            for i in 0..N_MUSCLES {
+            for i in 0..MAX_MUSCLES {
                 let col = nalgebra::Vector3::new(self.a[0][i], self.a[1][i], self.a[2][i]);
                 match state[i] {
                     Bound::Free => m += col * col.transpose(),
@@ -247,14 +253,14 @@ impl ForceSharing {
                 }
                 lambda += chol.solve(&residual);
             }
-            let s: [f64; N_MUSCLES] = std::array::from_fn(|i| {
+            let s: [f64; MAX_MUSCLES] = std::array::from_fn(|i| {
                 self.a[0][i] * lambda[0] + self.a[1][i] * lambda[1] + self.a[2][i] * lambda[2]
             });
-            let next: [Bound; N_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
-            let agrees = (0..N_MUSCLES)
+            let next: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
+            let agrees = (0..MAX_MUSCLES)
                 .all(|i| next[i] == state[i] || (state[i] == Bound::Free && (s[i] == 0.0 || s[i] == 1.0)));
             if agrees {
-                for i in 0..N_MUSCLES {
+                for i in 0..MAX_MUSCLES {
                     out.activations[i] = s[i].clamp(0.0, 1.0);
                     out.lower[i] = if state[i] == Bound::Lower { -s[i] } else { 0.0 };
                     out.upper[i] = if state[i] == Bound::Upper { s[i] - 1.0 } else { 0.0 };
@@ -277,10 +283,13 @@ impl ForceSharing {
         geometry: &MuscleGeometry,
         tau: &[f64; N_JOINTS],
     ) -> Result<ForceShare, QpFailure> {
+        let n = self.config.n_muscles;
         for (j, arms) in geometry.moment_arms.iter().enumerate() {
             for (i, (r, fmax)) in arms.iter().zip(&self.config.fmax_n).enumerate() {
                 self.a[j][i] = r * fmax;
-                self.qp.set_a(j, i, r * fmax);
+                if i < n {
+                    self.qp.set_a(j, i, r * fmax);
+                }
             }
         }
         let first = self.clarabel_polished(tau)?;
@@ -307,9 +316,9 @@ impl ForceSharing {
 /// One polished clarabel solve.
 #[derive(Debug, Clone, Copy)]
 struct Polished {
-    activations: [f64; N_MUSCLES],
+    activations: [f64; MAX_MUSCLES],
     reserve_nm: [f64; N_JOINTS],
     equality: [f64; N_JOINTS],
-    lower: [f64; N_MUSCLES],
-    upper: [f64; N_MUSCLES],
+    lower: [f64; MAX_MUSCLES],
+    upper: [f64; MAX_MUSCLES],
 }

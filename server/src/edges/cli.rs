@@ -133,6 +133,9 @@ pub enum Command {
     /// Print the arm's maximal isometric moment about each coordinate, each way (N m), at
     /// the pose of the centred wheel or at --posture.
     Strength {
+        /// Which arm: paper or anatomical.
+        #[arg(long, value_enum, default_value = "paper")]
+        arm: crate::model::ArmChoice,
         /// Grip angle (deg) of the default posture; default: the model's.
         #[arg(long = "grip-deg", allow_negative_numbers = true)]
         grip_deg: Option<f64>,
@@ -272,6 +275,11 @@ fn run_options(model: &Model, options: &RunOptions) -> Result<RunOutput, CliErro
     run(model, &params).map_err(bad)
 }
 
+/// The model of the run's arm (its coordinates and muscles name the outputs).
+fn model_of<'a>(model: &'a Model, output: &RunOutput) -> Result<&'a Model, CliError> {
+    model.for_arm(output.params.arm).map_err(failed)
+}
+
 /// A run that stopped early has written what it had; its failure is the command's.
 fn finish(output: &RunOutput) -> CliResult {
     match &output.failure {
@@ -340,22 +348,23 @@ fn strength_command(
     let centred = crate::model::closed_chain::ChainKinematics::new(model, grip, 0.0, 0.0)
         .map_err(|e| failed(HandwheelError::numerical(0.0, e.to_string())))?;
     let q = match posture {
-        Some(text) => parse_posture(text, centred.frames.q).map_err(bad)?,
+        Some(text) => parse_posture(text, model.joint_names(), centred.frames.q).map_err(bad)?,
         None => centred.frames.q,
     };
     let s = Strength::at(&model.muscles, &ArmFrames::new(&model.arm, q), elbow_wrap);
     if json {
-        println!("{}", s.to_json());
+        println!("{}", s.to_json(model.joint_names()));
         return Ok(());
     }
-    let pose: Vec<String> = crate::model::JOINT_NAMES
+    let pose: Vec<String> = model
+        .joint_names()
         .iter()
         .zip(q)
         .map(|(n, a)| format!("{n} {:.1} deg", a.to_degrees()))
         .collect();
     println!("Maximal isometric moments at {} (N m):\n", pose.join(", "));
     println!("| coordinate | positive | negative |\n|---|---:|---:|");
-    for (j, n) in crate::model::JOINT_NAMES.iter().enumerate() {
+    for (j, n) in model.joint_names().iter().enumerate() {
         println!("| {n} | {:.2} | {:.2} |", s.positive_nm[j], s.negative_nm[j]);
     }
     Ok(())
@@ -435,6 +444,7 @@ fn static_optimization_command(
 
 fn export_opensim_command(model: &Model, options: &RunOptions, out: &Path) -> CliResult {
     let output = run_options(model, options)?;
+    let model = model_of(model, &output)?;
     crate::edges::opensim::export(model, &output, out).map_err(failed)?;
     println!(
         "{} frames of {} / {} / {} written as OpenSim files -> {}",
@@ -449,6 +459,7 @@ fn export_opensim_command(model: &Model, options: &RunOptions, out: &Path) -> Cl
 
 fn run_command(model: &Model, options: &RunOptions, out: &Path, rrd: bool) -> CliResult {
     let output = run_options(model, options)?;
+    let model = model_of(model, &output)?;
     write_run(model, &output, out).map_err(failed)?;
     if rrd {
         write_rrd(model, &output, out).map_err(failed)?;
@@ -456,7 +467,7 @@ fn run_command(model: &Model, options: &RunOptions, out: &Path, rrd: bool) -> Cl
     let s = &output.summary;
     println!(
         "{} / {} / {}: {} steps, rms lateral error {:.3} m, max wheel angle {:.1} deg, \
-         peak torques elbow {:.2} shoulder_z {:.2} shoulder_y {:.2} N m, peak wrist force {:.1} N, \
+         peak torques {} {:.2} {} {:.2} {} {:.2} N m, peak wrist force {:.1} N, \
          reserve frames {}, {:.0}x real time -> {}",
         s.scenario,
         s.plant,
@@ -464,8 +475,11 @@ fn run_command(model: &Model, options: &RunOptions, out: &Path, rrd: bool) -> Cl
         s.steps,
         s.rms_lateral_error_m,
         s.max_abs_theta_sw_deg,
+        s.peak_tau_nm.names[crate::model::ELBOW],
         s.peak_tau_nm.elbow,
+        s.peak_tau_nm.names[crate::model::SHOULDER_Z],
         s.peak_tau_nm.shoulder_z,
+        s.peak_tau_nm.names[crate::model::SHOULDER_Y],
         s.peak_tau_nm.shoulder_y,
         s.peak_wrist_force_n,
         s.reserve_frames,
@@ -531,11 +545,18 @@ fn dispatch(model: &Model, command: Command) -> CliResult {
         Command::Identify { speed, json } => identify_command(model, speed, json),
         Command::MomentArms { grip_deg, elbow_wrap } => moment_arms_command(model, grip_deg, elbow_wrap),
         Command::Strength {
+            arm,
             grip_deg,
             posture,
             elbow_wrap,
             json,
-        } => strength_command(model, grip_deg, posture.as_deref(), elbow_wrap, json),
+        } => strength_command(
+            model.for_arm(arm).map_err(failed)?,
+            grip_deg,
+            posture.as_deref(),
+            elbow_wrap,
+            json,
+        ),
         #[cfg(feature = "server")]
         Command::Serve(args) => serve_command(args),
         #[cfg(feature = "report")]

@@ -3,41 +3,36 @@
 //!
 //! `t, y_des, y, theta_sw_des, theta_sw, q_shoulder_z, q_shoulder_y, q_elbow, tau_elbow,
 //! tau_shoulder_z, tau_shoulder_y, wrist_fx, wrist_fy, wrist_fz, f_CORB ... f_BRD,
-//! steer_torque` (wrist forces: axial, radial, tangential to the wheel as in Fig. 8).
+//! steer_torque` (wrist forces: axial, radial, tangential to the wheel as in Fig. 8) for
+//! the paper's arm; the anatomical arm's coordinates (`elv_angle`, `shoulder_elv`,
+//! `elbow_flexion`) and muscles (`f_DELT1` ... `f_BRD`) take their places.
 
 use std::fmt::Write;
 
 use crate::model::{Model, ELBOW, SHOULDER_Y, SHOULDER_Z};
 use crate::sim::StepRecord;
 
-/// The header's column names.
+/// The header's column names: the coordinates and muscles are the run's arm's.
 pub fn header(model: &Model) -> Vec<String> {
-    let mut cols: Vec<String> = [
-        "t",
-        "y_des",
-        "y",
-        "theta_sw_des",
-        "theta_sw",
-        "q_shoulder_z",
-        "q_shoulder_y",
-        "q_elbow",
-        "tau_elbow",
-        "tau_shoulder_z",
-        "tau_shoulder_y",
-        "wrist_fx",
-        "wrist_fy",
-        "wrist_fz",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let j = model.joint_names();
+    let mut cols: Vec<String> = ["t", "y_des", "y", "theta_sw_des", "theta_sw"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    cols.extend(j.iter().map(|c| format!("q_{c}")));
+    cols.extend(
+        [ELBOW, SHOULDER_Z, SHOULDER_Y]
+            .iter()
+            .map(|&k| format!("tau_{}", j[k])),
+    );
+    cols.extend(["wrist_fx", "wrist_fy", "wrist_fz"].iter().map(|s| s.to_string()));
     cols.extend(model.muscles.names().iter().map(|n| format!("f_{n}")));
     cols.push("steer_torque".into());
     cols
 }
 
-/// One row's values in header order.
-pub fn row(r: &StepRecord) -> Vec<f64> {
+/// One row's values in header order, for a set of `n_muscles` muscles.
+pub fn row(r: &StepRecord, n_muscles: usize) -> Vec<f64> {
     let mut v = vec![
         r.t_s,
         r.y_des_m,
@@ -54,14 +49,14 @@ pub fn row(r: &StepRecord) -> Vec<f64> {
         r.wrist_force_n[1],
         r.wrist_force_n[2],
     ];
-    v.extend_from_slice(&r.forces_n);
+    v.extend_from_slice(&r.forces_n[..n_muscles]);
     v.push(r.steer_torque_nm);
     v
 }
 
 /// The whole file. Values use Rust's shortest round-trip formatting.
 pub fn to_csv(model: &Model, records: &[StepRecord]) -> String {
-    rows_to_csv(model, records.iter().map(row))
+    rows_to_csv(model, records.iter().map(|r| row(r, model.muscles.len())))
 }
 
 /// The file from rows already in [`header`] order (a recording's signals; columns past

@@ -2,9 +2,9 @@
 //! messages over `/ws`) built from the model and a run: [`meta`] once per run, a [`Frame`]
 //! from each record's signals.
 
-use crate::model::kinematics::ArmFrames;
-use crate::model::muscle_geometry::{MuscleGeometry, N_MUSCLES};
-use crate::model::{Model, ELBOW, N_JOINTS, SHOULDER_Y, SHOULDER_Z};
+use crate::model::kinematics::{ArmFrames, Body};
+use crate::model::muscle_geometry::MuscleGeometry;
+use crate::model::{Model, N_JOINTS};
 use crate::sim::{Manoeuvre, RunParams, StepRecord, Summary};
 
 pub use handwheel_protocol::{colour, rim_basis, ClientMessage, Frame, Meta, Playback};
@@ -18,8 +18,8 @@ pub fn lane_width_m(model: &Model) -> f64 {
 }
 
 /// The signals of one record: the CSV row, then the car's x and yaw.
-pub fn signals_of(record: &StepRecord) -> Vec<f64> {
-    let mut s = crate::edges::csv::row(record);
+pub fn signals_of(record: &StepRecord, n_muscles: usize) -> Vec<f64> {
+    let mut s = crate::edges::csv::row(record, n_muscles);
     s.push(record.x_m);
     s.push(record.yaw_rad);
     s
@@ -65,25 +65,19 @@ pub fn meta(model: &Model, params: &RunParams, n_frames: usize) -> Meta {
 pub fn frame_from_signals(model: &Model, params: &RunParams, signals: &[f64]) -> Frame {
     let names = signal_names(model);
     let col = |name: &str| -> usize { names.iter().position(|n| n == name).expect("a known signal") };
-    let q: [f64; N_JOINTS] = {
-        let mut q = [0.0; N_JOINTS];
-        q[SHOULDER_Z] = signals[col("q_shoulder_z")];
-        q[SHOULDER_Y] = signals[col("q_shoulder_y")];
-        q[ELBOW] = signals[col("q_elbow")];
-        q
-    };
+    let joints = model.joint_names();
+    let q: [f64; N_JOINTS] = std::array::from_fn(|j| signals[col(&format!("q_{}", joints[j]))]);
     let frames = ArmFrames::new(&model.arm, q);
     let geometry = MuscleGeometry::new(&model.muscles, &frames, params.elbow_wrap);
     let first_force = col(&format!("f_{}", model.muscles.muscles[0].name));
-    let forces: Vec<f64> = signals[first_force..first_force + N_MUSCLES].to_vec();
+    let forces: Vec<f64> = signals[first_force..first_force + model.muscles.len()].to_vec();
     let fmax = model.muscles.fmax();
     Frame {
         t: signals[col("t")],
-        shoulder: [0.0; 3],
+        shoulder: frames.bodies[Body::Humerus.index()].origin.into(),
         elbow: frames.elbow.into(),
         wrist: frames.wrist.into(),
-        muscle_paths: geometry
-            .paths
+        muscle_paths: geometry.paths[..model.muscles.len()]
             .iter()
             .map(|p| p.points[..p.n_points].iter().map(|v| [v.x, v.y, v.z]).collect())
             .collect(),

@@ -1,6 +1,7 @@
 //! The arm's segments (paper Table 2) in SI units, and the forearm as one rigid body
 //! (ulna + radius: no pronation or supination, Sec. 2.1).
 
+use super::anatomy::Anatomy;
 use super::assets::{ArmFile, SegmentFile};
 use super::positive;
 use crate::math::{Mat3, Vec3};
@@ -71,7 +72,9 @@ impl Segment {
     }
 }
 
-/// The arm: humerus, forearm (ulna + radius), hand; gravity.
+/// The arm: humerus, forearm (ulna + radius), hand; gravity. The paper's arm is Table 2's
+/// segments; the anatomical arm ([`Self::anatomy`]) has MoBL-ARMS's skeleton instead, and
+/// the Table 2 segments are then unused.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmModel {
     /// The humerus (upper arm), Table 2.
@@ -85,6 +88,11 @@ pub struct ArmModel {
     pub gravity_m_s2: f64,
     /// The unit of Table 2's inertia column as read here (kg m^2; see arm.toml).
     pub inertia_unit_kg_m2: f64,
+    /// Gravity in the torso frame (m/s^2): along -Z for the paper's upright torso, tilted
+    /// back by the seat's recline for the anatomical arm's.
+    pub gravity_torso_m_s2: Vec3,
+    /// The anatomical arm's skeleton; `None` for the paper's arm.
+    pub anatomy: Option<Box<Anatomy>>,
 }
 
 impl ArmModel {
@@ -99,7 +107,14 @@ impl ArmModel {
             hand: Segment::from_file("hand", &f.hand, unit)?,
             gravity_m_s2: positive("arm.toml", "gravity_m_s2", f.gravity_m_s2)?,
             inertia_unit_kg_m2: unit,
+            gravity_torso_m_s2: Vec3::new(0.0, 0.0, -f.gravity_m_s2),
+            anatomy: None,
         })
+    }
+
+    /// The anatomical arm's skeleton, if this is that arm.
+    pub fn anatomy(&self) -> Option<&Anatomy> {
+        self.anatomy.as_deref()
     }
 
     /// Upper-arm length: shoulder centre to elbow centre.
@@ -114,6 +129,6 @@ impl ArmModel {
 
     /// Gravity vector in the torso frame.
     pub fn gravity(&self) -> Vec3 {
-        Vec3::new(0.0, 0.0, -self.gravity_m_s2)
+        self.gravity_torso_m_s2
     }
 }

@@ -72,8 +72,11 @@ pub fn inverse_dynamics(
     wrist_force: &Vec3,
     gravity: bool,
 ) -> [f64; N_JOINTS] {
-    let fp = forward_pass(arm, frames, qd, qdd);
     let g = if gravity { arm.gravity() } else { Vec3::zeros() };
+    if let Some(a) = arm.anatomy() {
+        return a.chain.inverse_dynamics(&frames.q, qd, qdd, wrist_force, &g);
+    }
+    let fp = forward_pass(arm, frames, qd, qdd);
     let segs = [&arm.humerus, &arm.forearm];
     let rots = [frames.humerus, frames.forearm];
     // Newton and Euler for each body about its centre of mass.
@@ -112,8 +115,24 @@ pub fn mass_matrix(arm: &ArmModel, frames: &ArmFrames) -> Mat3 {
     m
 }
 
+/// The wrist centre's acceleration at joint accelerations `qdd` (torso frame, m/s^2).
+pub fn wrist_acceleration(
+    arm: &ArmModel,
+    frames: &ArmFrames,
+    qd: &[f64; N_JOINTS],
+    qdd: &[f64; N_JOINTS],
+) -> Vec3 {
+    match arm.anatomy() {
+        Some(a) => a.chain.wrist_acceleration(&frames.q, qd, qdd),
+        None => forward_pass(arm, frames, qd, qdd).wrist_acc,
+    }
+}
+
 /// Potential energy of the arm in gravity (zero at the shoulder's height).
 pub fn potential_energy(arm: &ArmModel, frames: &ArmFrames) -> f64 {
+    if let Some(a) = arm.anatomy() {
+        return a.chain.potential_energy(&frames.q, &arm.gravity());
+    }
     let g = arm.gravity_m_s2;
     arm.humerus.mass_kg * g * com_world(frames, &arm.humerus, 0).z
         + arm.forearm.mass_kg * g * com_world(frames, &arm.forearm, 1).z
@@ -121,6 +140,9 @@ pub fn potential_energy(arm: &ArmModel, frames: &ArmFrames) -> f64 {
 
 /// Kinetic energy of the arm, from the bodies' velocities (independent of M).
 pub fn kinetic_energy(arm: &ArmModel, frames: &ArmFrames, qd: &[f64; N_JOINTS]) -> f64 {
+    if let Some(a) = arm.anatomy() {
+        return a.chain.kinetic_energy(&frames.q, qd);
+    }
     let [a1, a2, a3] = frames.axes;
     let w_h = a1 * qd[0] + a2 * qd[1];
     let w_f = w_h + a3 * qd[2];

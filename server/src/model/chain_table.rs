@@ -25,7 +25,7 @@
 
 use super::closed_chain::ChainState;
 use super::muscle_geometry::MuscleGeometry;
-use super::{Model, N_JOINTS, N_MUSCLES};
+use super::{Model, MAX_MUSCLES, N_JOINTS};
 use crate::math::Vec3;
 
 /// Grid spacing of the table (rad).
@@ -39,8 +39,8 @@ const BIAS_0: usize = 1;
 const BIAS_2: usize = 2;
 const G: usize = 3;
 const LENGTH: usize = G + N_JOINTS;
-const WHEEL_ARM: usize = LENGTH + N_MUSCLES;
-const N_FIELDS: usize = WHEEL_ARM + N_MUSCLES;
+const WHEEL_ARM: usize = LENGTH + MAX_MUSCLES;
+const N_FIELDS: usize = WHEEL_ARM + MAX_MUSCLES;
 
 // Inline on purpose: the whole table is one allocation, made once per run.
 #[allow(clippy::large_enum_variant)]
@@ -64,9 +64,9 @@ pub struct ReducedChain {
     /// dq/dtheta.
     pub g: Vec3,
     /// Length of each muscle, Table 1 order (m).
-    pub lengths_m: [f64; N_MUSCLES],
+    pub lengths_m: [f64; MAX_MUSCLES],
     /// Moment arm of each muscle about the wheel axis (m): its torque on the wheel per N.
-    pub wheel_moment_arms_m: [f64; N_MUSCLES],
+    pub wheel_moment_arms_m: [f64; MAX_MUSCLES],
 }
 
 impl ReducedChain {
@@ -108,8 +108,8 @@ impl ReducedChain {
         v[BIAS_0] = self.bias_0_nm;
         v[BIAS_2] = self.bias_2_nm_s2;
         v[G..G + N_JOINTS].copy_from_slice(self.g.as_slice());
-        v[LENGTH..LENGTH + N_MUSCLES].copy_from_slice(&self.lengths_m);
-        v[WHEEL_ARM..WHEEL_ARM + N_MUSCLES].copy_from_slice(&self.wheel_moment_arms_m);
+        v[LENGTH..LENGTH + MAX_MUSCLES].copy_from_slice(&self.lengths_m);
+        v[WHEEL_ARM..WHEEL_ARM + MAX_MUSCLES].copy_from_slice(&self.wheel_moment_arms_m);
         v
     }
 
@@ -130,11 +130,11 @@ impl ReducedChain {
     pub fn theta_ddot(
         &self,
         theta_dot: f64,
-        forces_n: &[f64; N_MUSCLES],
+        forces_n: &[f64; MAX_MUSCLES],
         reserve_nm: &[f64; N_JOINTS],
         external_torque_nm: f64,
     ) -> f64 {
-        let muscles: f64 = (0..N_MUSCLES)
+        let muscles: f64 = (0..MAX_MUSCLES)
             .map(|i| self.wheel_moment_arms_m[i] * forces_n[i])
             .sum();
         let reserves = self.g.dot(&Vec3::from(*reserve_nm));
@@ -143,7 +143,7 @@ impl ReducedChain {
     }
 
     /// Lengthening velocities (m/s) at wheel rate `theta_dot`: `ldot_i = -m_i thetadot`.
-    pub fn lengthening_velocities(&self, theta_dot: f64) -> [f64; N_MUSCLES] {
+    pub fn lengthening_velocities(&self, theta_dot: f64) -> [f64; MAX_MUSCLES] {
         std::array::from_fn(|i| -self.wheel_moment_arms_m[i] * theta_dot)
     }
 }

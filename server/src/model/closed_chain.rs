@@ -15,7 +15,7 @@
 //!
 //! and the wrist reaction follows from the arm's equation, `F = J^-T (M qdd + b - tau)`.
 
-use super::arm_dynamics::{forward_pass, inverse_dynamics, kinetic_energy, potential_energy};
+use super::arm_dynamics::{inverse_dynamics, kinetic_energy, potential_energy, wrist_acceleration};
 use super::kinematics::{inverse_kinematics, ArmFrames, IkFailure};
 use super::wheel::GripPoint;
 use super::{Model, N_JOINTS};
@@ -145,7 +145,7 @@ impl ChainState {
             qd,
         } = ChainKinematics::new(model, grip_rad, theta, theta_dot)?;
         let g_arr: [f64; N_JOINTS] = g.into();
-        let wrist_bias = forward_pass(arm, &frames, &g_arr, &[0.0; N_JOINTS]).wrist_acc;
+        let wrist_bias = wrist_acceleration(arm, &frames, &g_arr, &[0.0; N_JOINTS]);
         let h = jacobian_inv * (grip.curvature - wrist_bias);
         let qdd_v: [f64; N_JOINTS] = (h * (theta_dot * theta_dot)).into();
         let c0 = Vec3::from(inverse_dynamics(arm, &frames, &qd, &qdd_v, &Vec3::zeros(), true));
@@ -160,7 +160,7 @@ impl ChainState {
         ));
         let wheel_inertia_kg_m2 = wheel.inertia_with_hand_and_column_kg_m2(column_kg_m2);
         let m_eff = wheel_inertia_kg_m2 + g.dot(&m_g);
-        let bias_nm = g.dot(&c0) + wheel.hand_mass_kg * arm.gravity_m_s2 * grip.tangent.z;
+        let bias_nm = g.dot(&c0) - wheel.hand_mass_kg * arm.gravity().dot(&grip.tangent);
         Ok(Self {
             theta,
             theta_dot,
@@ -213,8 +213,7 @@ impl ChainState {
     ) -> f64 {
         let w = &model.wheel;
         self.wheel_inertia_kg_m2 * theta_ddot
-            - (external_torque_nm
-                - w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.tangent.z
+            - (external_torque_nm + w.hand_mass_kg * model.arm.gravity().dot(&self.grip.tangent)
                 - self.grip.tangent.dot(wrist_force))
     }
 
@@ -225,6 +224,6 @@ impl ChainState {
         kinetic_energy(&model.arm, &self.frames, &self.qd)
             + 0.5 * self.wheel_inertia_kg_m2 * self.theta_dot * self.theta_dot
             + potential_energy(&model.arm, &self.frames)
-            + w.hand_mass_kg * model.arm.gravity_m_s2 * self.grip.position.z
+            - w.hand_mass_kg * model.arm.gravity().dot(&self.grip.position)
     }
 }

@@ -19,6 +19,126 @@ pub fn hanging_bone_frame() -> Mat3 {
     Mat3::new(0.0, 0.0, 1.0, 0.0, 1.0, 0.0, -1.0, 0.0, 0.0)
 }
 
+/// The bodies a muscle point or a wrapping surface may be fixed on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Body {
+    /// The torso, whose frame is the world frame.
+    Torso,
+    /// The clavicle (the anatomical arm's; the torso for the paper's arm).
+    Clavicle,
+    /// The scapula (the anatomical arm's; the torso for the paper's arm).
+    Scapula,
+    /// The humerus.
+    Humerus,
+    /// The forearm: the ulna for the anatomical arm, ulna and radius as one rigid body for
+    /// the paper's.
+    Forearm,
+    /// The radius (the anatomical arm's, pronation fixed; the forearm for the paper's).
+    Radius,
+}
+
+/// Number of [`Body`] variants.
+pub const N_BODIES: usize = 6;
+
+impl Body {
+    /// Every body, in index order.
+    pub const ALL: [Body; N_BODIES] = [
+        Body::Torso,
+        Body::Clavicle,
+        Body::Scapula,
+        Body::Humerus,
+        Body::Forearm,
+        Body::Radius,
+    ];
+
+    /// The body's index into [`ArmFrames::bodies`].
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The body named `name` in the model files (`torso` or `thorax`, `clavicle`,
+    /// `scapula`, `humerus`, `forearm` or `ulna`, `radius`).
+    pub fn parse(name: &str) -> Option<Self> {
+        Some(match name {
+            "torso" | "thorax" => Body::Torso,
+            "clavicle" => Body::Clavicle,
+            "scapula" => Body::Scapula,
+            "humerus" => Body::Humerus,
+            "forearm" | "ulna" => Body::Forearm,
+            "radius" => Body::Radius,
+            _ => return None,
+        })
+    }
+
+    /// The coordinates that can move this body, chain order.
+    pub fn moving_joints(self) -> &'static [usize] {
+        match self {
+            Body::Torso => &[],
+            Body::Clavicle | Body::Scapula => &[1],
+            Body::Humerus => &[0, 1],
+            Body::Forearm | Body::Radius => &[0, 1, 2],
+        }
+    }
+
+    /// Position in the torso frame of a point given in this body's frame.
+    pub fn to_world(self, frames: &ArmFrames, local: &Vec3) -> Vec3 {
+        frames.bodies[self.index()].to_world(local)
+    }
+}
+
+/// Where a body is: its frame's orientation and origin in the torso frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Body frame to torso frame.
+    pub rotation: Mat3,
+    /// The body frame's origin in the torso frame (m).
+    pub origin: Vec3,
+}
+
+impl Pose {
+    /// The torso's own pose.
+    pub const IDENTITY: Pose = Pose {
+        rotation: Mat3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        origin: Vec3::new(0.0, 0.0, 0.0),
+    };
+
+    /// A point of the body's frame, in the torso frame.
+    pub fn to_world(&self, local: &Vec3) -> Vec3 {
+        self.origin + self.rotation * local
+    }
+}
+
+/// A body's velocity per unit rate of one coordinate: a point `p` (torso frame) of the
+/// body moves at `angular x p + linear`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Twist {
+    /// Angular velocity per unit rate (rad/rad).
+    pub angular: Vec3,
+    /// Velocity of the body point at the torso origin, per unit rate (m/rad).
+    pub linear: Vec3,
+}
+
+impl Twist {
+    /// No motion.
+    pub const ZERO: Twist = Twist {
+        angular: Vec3::new(0.0, 0.0, 0.0),
+        linear: Vec3::new(0.0, 0.0, 0.0),
+    };
+
+    /// A rotation about `axis` through `centre`, per unit rate.
+    pub fn about(axis: Vec3, centre: &Vec3) -> Self {
+        Twist {
+            angular: axis,
+            linear: centre.cross(&axis),
+        }
+    }
+
+    /// Velocity of point `p` (torso frame) per unit rate.
+    pub fn velocity(&self, p: &Vec3) -> Vec3 {
+        self.angular.cross(p) + self.linear
+    }
+}
+
 /// Every frame, joint axis and joint centre of one pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ArmFrames {
@@ -28,17 +148,30 @@ pub struct ArmFrames {
     pub humerus: Mat3,
     /// Forearm orientation.
     pub forearm: Mat3,
-    /// Joint axes in the torso frame, chain order.
+    /// Joint axes in the torso frame, chain order: the humerus's angular velocity per unit
+    /// rate of each shoulder coordinate, then the elbow's axis.
     pub axes: [Vec3; N_JOINTS],
     /// Elbow centre.
     pub elbow: Vec3,
     /// Wrist centre (distal end of the forearm).
     pub wrist: Vec3,
+    /// The pose of each body, indexed by [`Body::index`].
+    pub bodies: [Pose; N_BODIES],
+    /// Each body's twist per unit rate of each coordinate: `twists[body][j]`.
+    pub twists: [[Twist; N_JOINTS]; N_BODIES],
 }
 
 impl ArmFrames {
     /// The frames of the pose `q` (rad, chain order).
     pub fn new(arm: &ArmModel, q: [f64; N_JOINTS]) -> Self {
+        match arm.anatomy() {
+            Some(anatomy) => anatomy.frames(q),
+            None => Self::paper(arm, q),
+        }
+    }
+
+    /// The paper's arm: the universal shoulder at the torso origin, then the elbow.
+    fn paper(arm: &ArmModel, q: [f64; N_JOINTS]) -> Self {
         let r1 = rot_z(q[0]);
         let humerus = r1 * rot_y(-q[1]) * hanging_bone_frame();
         let forearm = humerus * rot_y(-q[2]);
@@ -46,6 +179,26 @@ impl ArmFrames {
         let axes = [Vec3::z(), r1 * lateral, humerus * lateral];
         let elbow = humerus * Vec3::new(arm.upper_length_m(), 0.0, 0.0);
         let wrist = elbow + forearm * Vec3::new(arm.forearm_length_m(), 0.0, 0.0);
+        let humerus_pose = Pose {
+            rotation: humerus,
+            origin: Vec3::zeros(),
+        };
+        let forearm_pose = Pose {
+            rotation: forearm,
+            origin: elbow,
+        };
+        let origin = Vec3::zeros();
+        let humerus_twists = [
+            Twist::about(axes[0], &origin),
+            Twist::about(axes[1], &origin),
+            Twist::ZERO,
+        ];
+        let forearm_twists = [
+            Twist::about(axes[0], &origin),
+            Twist::about(axes[1], &origin),
+            Twist::about(axes[2], &elbow),
+        ];
+        let still = [Twist::ZERO; N_JOINTS];
         Self {
             q,
             humerus,
@@ -53,10 +206,26 @@ impl ArmFrames {
             axes,
             elbow,
             wrist,
+            bodies: [
+                Pose::IDENTITY,
+                Pose::IDENTITY,
+                Pose::IDENTITY,
+                humerus_pose,
+                forearm_pose,
+                forearm_pose,
+            ],
+            twists: [
+                still,
+                still,
+                still,
+                humerus_twists,
+                forearm_twists,
+                forearm_twists,
+            ],
         }
     }
 
-    /// Centre of joint `j` (the shoulder centre is the origin).
+    /// Centre of joint `j` for the paper's arm (the shoulder centre is the origin).
     pub fn joint_centre(&self, j: usize) -> Vec3 {
         if j == 2 {
             self.elbow
@@ -65,12 +234,17 @@ impl ArmFrames {
         }
     }
 
-    /// Jacobian of the wrist centre with respect to q: column j is `a_j x (w - o_j)`.
+    /// Velocity of point `p` (torso frame), fixed on `body`, per unit rate of coordinate `j`.
+    pub fn point_rate(&self, body: Body, p: &Vec3, j: usize) -> Vec3 {
+        self.twists[body.index()][j].velocity(p)
+    }
+
+    /// Jacobian of the wrist centre with respect to q: column j is the wrist's velocity per
+    /// unit rate of coordinate j (for the paper's arm, `a_j x (w - o_j)`).
     pub fn wrist_jacobian(&self) -> Mat3 {
         let mut jac = Mat3::zeros();
         for j in 0..N_JOINTS {
-            let col = self.axes[j].cross(&(self.wrist - self.joint_centre(j)));
-            jac.set_column(j, &col);
+            jac.set_column(j, &self.point_rate(Body::Radius, &self.wrist, j));
         }
         jac
     }
@@ -109,6 +283,9 @@ impl std::fmt::Display for IkFailure {
 /// shoulder-wrist line onto `p`. Branch: `elbow` in [0, pi] (flexion, the elbow below the
 /// shoulder-wrist line) and the arm in front (`shoulder_z` in (-pi/2, pi/2] for p_x > 0).
 pub fn inverse_kinematics(arm: &ArmModel, p: Vec3) -> Result<[f64; N_JOINTS], IkFailure> {
+    if let Some(a) = arm.anatomy() {
+        return super::anatomy::inverse_kinematics(a, p);
+    }
     let l1 = arm.upper_length_m();
     let l2 = arm.forearm_length_m();
     let d2 = p.norm_squared();

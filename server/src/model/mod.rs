@@ -14,6 +14,7 @@
 //! - [`strength`]: the maximal isometric moment about each coordinate, each way;
 //! - [`wrapping`]: shortest paths over a sphere or a cylinder, with their gradients.
 
+pub mod anatomy;
 pub mod arm;
 pub mod arm_dynamics;
 pub(crate) mod assets;
@@ -34,12 +35,13 @@ use crate::HandwheelError;
 
 pub use arm::ArmModel;
 pub use bicycle::BicycleParams;
-pub use muscle_geometry::{MuscleSet, N_MUSCLES};
+pub use muscle_geometry::{MuscleSet, MAX_MUSCLES};
 pub use wheel::WheelModel;
 
 /// Number of actuated joint coordinates, in chain order: shoulder_z, shoulder_y, elbow.
 pub const N_JOINTS: usize = 3;
-/// Coordinate names in chain order (also the OpenSim coordinate names).
+/// The paper arm's coordinate names in chain order (also its OpenSim coordinate names);
+/// [`Model::joint_names`] gives the names of either arm.
 pub const JOINT_NAMES: [&str; N_JOINTS] = ["shoulder_z", "shoulder_y", "elbow"];
 /// Index of each coordinate in chain order.
 pub const SHOULDER_Z: usize = 0;
@@ -88,6 +90,81 @@ impl Model {
             manoeuvres,
             car: car::CarModel::paper()?,
         })
+    }
+}
+
+impl Model {
+    /// The anatomical arm (MoBL-ARMS, [`anatomy`]) in its driver posture
+    /// ([`anatomy::posture`]), with the paper's car and controllers.
+    pub fn anatomical() -> Result<Self, HandwheelError> {
+        let paper = Self::paper()?;
+        let posture = anatomy::posture::Posture::read()?;
+        let file = anatomy::data::read()?;
+        let skeleton = anatomy::Anatomy::from_file(&file, posture.fixed)?;
+        let wheel = posture.wheel(skeleton.hand_mass_kg, skeleton.hand_inertia_kg_m2);
+        let mut arm = paper.arm.clone();
+        arm.gravity_torso_m_s2 = posture.gravity_torso(arm.gravity_m_s2);
+        arm.anatomy = Some(Box::new(skeleton));
+        Ok(Self {
+            arm,
+            muscles: anatomy::muscles::muscle_set(&file)?,
+            wheel,
+            ..paper
+        })
+    }
+
+    /// The model of arm `arm`, built from the embedded files.
+    pub fn of_arm(arm: ArmChoice) -> Result<Self, HandwheelError> {
+        match arm {
+            ArmChoice::Paper => Self::paper(),
+            ArmChoice::Anatomical => Self::anatomical(),
+        }
+    }
+
+    /// Which arm this model has.
+    pub fn arm_choice(&self) -> ArmChoice {
+        if self.arm.anatomy().is_some() {
+            ArmChoice::Anatomical
+        } else {
+            ArmChoice::Paper
+        }
+    }
+
+    /// This model if it has arm `arm`; otherwise the embedded model of that arm, built once
+    /// per process (the model is constant data). The car, controllers and manoeuvres are
+    /// the same in both.
+    pub fn for_arm(&self, arm: ArmChoice) -> Result<&Model, HandwheelError> {
+        static PAPER: std::sync::OnceLock<Result<Model, HandwheelError>> = std::sync::OnceLock::new();
+        static ANATOMICAL: std::sync::OnceLock<Result<Model, HandwheelError>> = std::sync::OnceLock::new();
+        if self.arm_choice() == arm {
+            return Ok(self);
+        }
+        let cell = match arm {
+            ArmChoice::Paper => &PAPER,
+            ArmChoice::Anatomical => &ANATOMICAL,
+        };
+        cell.get_or_init(|| Self::of_arm(arm))
+            .as_ref()
+            .map_err(Clone::clone)
+    }
+
+    /// The names of the arm's coordinates, chain order (also the OpenSim names).
+    pub fn joint_names(&self) -> [&'static str; N_JOINTS] {
+        if self.arm.anatomy().is_some() {
+            anatomy::COORDINATES
+        } else {
+            JOINT_NAMES
+        }
+    }
+}
+
+crate::choice_enum! {
+    /// Which arm drives: the paper's (Table 1-2) or the anatomical one (MoBL-ARMS).
+    pub enum ArmChoice {
+        /// The paper's arm: Table 2's segments, Table 1's 14 ideal force sources.
+        Paper = "paper",
+        /// MoBL-ARMS's shoulder and elbow with 23 Hill-type muscles on wrapped paths.
+        Anatomical = "anatomical",
     }
 }
 

@@ -8,58 +8,45 @@
 //! `T = R f` (the balance of Eq. 6) and the lengthening velocity is `ldot = -R^T qdot`.
 
 use super::assets::MusclesFile;
-use super::kinematics::ArmFrames;
+use super::hill::RigidTendonFibre;
+pub use super::kinematics::Body;
+use super::kinematics::{ArmFrames, Pose};
+use super::wrapping::{wrap, Surface};
 use super::{positive, N_JOINTS};
 use crate::math::Vec3;
 use crate::HandwheelError;
 
-/// Number of muscles (Table 1).
-pub const N_MUSCLES: usize = 14;
+/// Most muscles a set may have: the per-muscle arrays of the simulation have this size,
+/// so that no step allocates. A set of fewer muscles (the paper's 14) leaves the rest at
+/// zero: no force, no moment arm, zero maximum force.
+pub const MAX_MUSCLES: usize = 23;
 
-/// The body a muscle point is fixed on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Body {
-    /// The torso, whose frame is the world frame.
-    Torso,
-    /// The humerus.
-    Humerus,
-    /// The forearm (ulna and radius as one rigid body).
-    Forearm,
+/// Number of muscles of the paper's arm (Table 1).
+pub const PAPER_MUSCLES: usize = 14;
+
+/// A point fixed on a body: a muscle's via point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Site {
+    /// The body it is fixed on.
+    pub body: Body,
+    /// Its position in the body's frame (m).
+    pub local_m: Vec3,
 }
 
-impl Body {
-    fn parse(name: &str, muscle: &str) -> Result<Self, HandwheelError> {
-        match name {
-            "torso" => Ok(Body::Torso),
-            "humerus" => Ok(Body::Humerus),
-            "forearm" => Ok(Body::Forearm),
-            other => Err(HandwheelError::Asset {
-                file: "muscles.toml".into(),
-                message: format!("muscle {muscle}: unknown body `{other}` (torso, humerus, forearm)"),
-            }),
-        }
-    }
-
-    /// The joints whose motion moves this body, chain order.
-    pub fn moving_joints(self) -> &'static [usize] {
-        match self {
-            Body::Torso => &[],
-            Body::Humerus => &[0, 1],
-            Body::Forearm => &[0, 1, 2],
-        }
-    }
-
-    /// Position in the torso frame of a point given in this body's frame.
-    pub fn to_world(self, frames: &ArmFrames, local: &Vec3) -> Vec3 {
-        match self {
-            Body::Torso => *local,
-            Body::Humerus => frames.humerus * local,
-            Body::Forearm => frames.elbow + frames.forearm * local,
-        }
-    }
+/// A wrapping surface fixed on a body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WrapSurface {
+    /// Its name in the source (MyoArm's geom).
+    pub name: String,
+    /// The body it is fixed on.
+    pub body: Body,
+    /// The surface's frame in the body's frame (centre; a cylinder's axis is its z).
+    pub frame: Pose,
+    /// The surface, in its own frame.
+    pub surface: Surface,
 }
 
-/// One muscle of Table 1.
+/// One muscle: Table 1's for the paper's arm, MoBL-ARMS's for the anatomical arm.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Muscle {
     /// Short name, as in Table 1 (for example `DELT`).
@@ -78,6 +65,36 @@ pub struct Muscle {
     pub insertion_m: Vec3,
     /// Whether the path wraps over the elbow cylinder when the wrap is on.
     pub wraps_elbow: bool,
+    /// Via points between origin and insertion, in order (none for the paper's muscles).
+    pub via: Vec<Site>,
+    /// For each segment of the path (origin, via points, insertion), the wrapping surface
+    /// it passes over, if any: an index into [`MuscleSet::wraps`]. Empty: no wraps.
+    pub segment_wraps: Vec<Option<usize>>,
+    /// The fibre and tendon (Hill-type muscle); `None` for the paper's ideal force sources.
+    pub fibre: Option<RigidTendonFibre>,
+}
+
+impl Muscle {
+    /// Whether the path is given by sites and wrapping surfaces (the anatomical arm's)
+    /// rather than Table 1's two points.
+    pub fn has_site_path(&self) -> bool {
+        !self.via.is_empty() || !self.segment_wraps.is_empty()
+    }
+
+    /// Every point of the path's definition: origin, via points, insertion.
+    pub fn sites(&self) -> impl Iterator<Item = Site> + '_ {
+        let origin = Site {
+            body: self.origin_body,
+            local_m: self.origin_m,
+        };
+        let insertion = Site {
+            body: self.insertion_body,
+            local_m: self.insertion_m,
+        };
+        std::iter::once(origin)
+            .chain(self.via.iter().copied())
+            .chain(std::iter::once(insertion))
+    }
 }
 
 /// The 14 muscles and the optional elbow wrap.
@@ -89,21 +106,23 @@ pub struct MuscleSet {
     pub elbow_wrap_default: bool,
     /// Radius of the elbow's wrapping cylinder (m).
     pub elbow_wrap_radius_m: f64,
+    /// The wrapping surfaces of the site paths (the anatomical arm's).
+    pub wraps: Vec<WrapSurface>,
 }
 
 impl MuscleSet {
     /// The muscles of muscles.toml, checked, their coordinates converted from mm to m.
     pub fn from_file(f: &MusclesFile) -> Result<Self, HandwheelError> {
-        if f.muscle.len() != N_MUSCLES {
+        if f.muscle.len() != PAPER_MUSCLES {
             return Err(HandwheelError::Asset {
                 file: "muscles.toml".into(),
-                message: format!("expected {N_MUSCLES} muscles, found {}", f.muscle.len()),
+                message: format!("expected {PAPER_MUSCLES} muscles, found {}", f.muscle.len()),
             });
         }
-        let mut muscles = Vec::with_capacity(N_MUSCLES);
+        let mut muscles = Vec::with_capacity(PAPER_MUSCLES);
         for m in &f.muscle {
-            let origin_body = Body::parse(&m.origin_body, &m.name)?;
-            let insertion_body = Body::parse(&m.insertion_body, &m.name)?;
+            let origin_body = paper_body(&m.origin_body, &m.name)?;
+            let insertion_body = paper_body(&m.insertion_body, &m.name)?;
             if m.wraps_elbow && insertion_body != Body::Forearm {
                 return Err(HandwheelError::Asset {
                     file: "muscles.toml".into(),
@@ -122,6 +141,9 @@ impl MuscleSet {
                 insertion_body,
                 insertion_m: Vec3::from(m.insertion_mm) * 1e-3,
                 wraps_elbow: m.wraps_elbow,
+                via: Vec::new(),
+                segment_wraps: Vec::new(),
+                fibre: None,
             });
         }
         Ok(Self {
@@ -129,17 +151,28 @@ impl MuscleSet {
             elbow_wrap_default: f.elbow_wrap.enabled,
             elbow_wrap_radius_m: positive("muscles.toml", "elbow_wrap.radius_mm", f.elbow_wrap.radius_mm)?
                 * 1e-3,
+            wraps: Vec::new(),
         })
     }
 
-    /// Maximum force of each muscle, Table 1 order (N).
-    pub fn fmax(&self) -> [f64; N_MUSCLES] {
-        std::array::from_fn(|i| self.muscles[i].fmax_n)
+    /// Number of muscles in the set (at most [`MAX_MUSCLES`]).
+    pub fn len(&self) -> usize {
+        self.muscles.len()
     }
 
-    /// Short name of each muscle, Table 1 order.
-    pub fn names(&self) -> [&str; N_MUSCLES] {
-        std::array::from_fn(|i| self.muscles[i].name.as_str())
+    /// Whether the set has no muscle.
+    pub fn is_empty(&self) -> bool {
+        self.muscles.is_empty()
+    }
+
+    /// Maximum force of each muscle, set order (N); zero past [`Self::len`].
+    pub fn fmax(&self) -> [f64; MAX_MUSCLES] {
+        std::array::from_fn(|i| self.muscles.get(i).map_or(0.0, |m| m.fmax_n))
+    }
+
+    /// Short name of each muscle, set order.
+    pub fn names(&self) -> Vec<&str> {
+        self.muscles.iter().map(|m| m.name.as_str()).collect()
     }
 
     /// Index of the muscle with short name `name`, if there is one.
@@ -147,6 +180,22 @@ impl MuscleSet {
         self.muscles.iter().position(|m| m.name == name)
     }
 }
+
+/// A body of Table 1 (`torso`, `humerus`, `forearm`).
+fn paper_body(name: &str, muscle: &str) -> Result<Body, HandwheelError> {
+    match name {
+        "torso" => Ok(Body::Torso),
+        "humerus" => Ok(Body::Humerus),
+        "forearm" => Ok(Body::Forearm),
+        other => Err(HandwheelError::Asset {
+            file: "muscles.toml".into(),
+            message: format!("muscle {muscle}: unknown body `{other}` (torso, humerus, forearm)"),
+        }),
+    }
+}
+
+/// Most points a drawn path may have (sites and tangent points).
+pub const MAX_PATH_POINTS: usize = 16;
 
 /// Path of one muscle at one pose: its length, its length's derivative with respect to
 /// each coordinate, and the points it passes (origin, tangent points if wrapped, insertion).
@@ -157,26 +206,52 @@ pub struct MusclePath {
     /// Derivative of the length with respect to each coordinate, chain order (m/rad).
     pub dl_dq: [f64; N_JOINTS],
     /// Points of the path in the torso frame (m); only the first `n_points` are used.
-    pub points: [Vec3; 4],
-    /// How many of `points` the path has: 2 if straight, 4 if wrapped.
+    pub points: [Vec3; MAX_PATH_POINTS],
+    /// How many of `points` the path has: its sites, and two tangent points per wrap
+    /// it passes over.
     pub n_points: usize,
+}
+
+impl MusclePath {
+    /// No muscle: the padding past a set's last muscle.
+    pub const NONE: MusclePath = MusclePath {
+        length_m: 0.0,
+        dl_dq: [0.0; N_JOINTS],
+        points: [Vec3::new(0.0, 0.0, 0.0); MAX_PATH_POINTS],
+        n_points: 0,
+    };
+
+    fn from_points(length_m: f64, dl_dq: [f64; N_JOINTS], pts: &[Vec3]) -> Self {
+        let mut points = [Vec3::zeros(); MAX_PATH_POINTS];
+        points[..pts.len()].copy_from_slice(pts);
+        MusclePath {
+            length_m,
+            dl_dq,
+            points,
+            n_points: pts.len(),
+        }
+    }
 }
 
 /// Lengths and moment arms of all muscles at one pose.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MuscleGeometry {
     /// The path of each muscle, Table 1 order.
-    pub paths: [MusclePath; N_MUSCLES],
+    pub paths: [MusclePath; MAX_MUSCLES],
     /// Moment-arm matrix R (m), rows = coordinates (chain order), columns = muscles.
-    pub moment_arms: [[f64; N_MUSCLES]; N_JOINTS],
+    pub moment_arms: [[f64; MAX_MUSCLES]; N_JOINTS],
 }
 
 impl MuscleGeometry {
     /// Geometry at `frames`; `elbow_wrap` switches the optional wrap on.
     pub fn new(set: &MuscleSet, frames: &ArmFrames, elbow_wrap: bool) -> Self {
-        let paths: [MusclePath; N_MUSCLES] = std::array::from_fn(|i| {
-            let m = &set.muscles[i];
-            if elbow_wrap && m.wraps_elbow {
+        let paths: [MusclePath; MAX_MUSCLES] = std::array::from_fn(|i| {
+            let Some(m) = set.muscles.get(i) else {
+                return MusclePath::NONE;
+            };
+            if m.has_site_path() {
+                site_path(set, m, frames, elbow_wrap)
+            } else if elbow_wrap && m.wraps_elbow {
                 wrapped_path(m, frames, set.elbow_wrap_radius_m)
             } else {
                 straight_path(m, frames)
@@ -187,33 +262,23 @@ impl MuscleGeometry {
     }
 
     /// Length of each muscle, Table 1 order (m).
-    pub fn lengths(&self) -> [f64; N_MUSCLES] {
+    pub fn lengths(&self) -> [f64; MAX_MUSCLES] {
         std::array::from_fn(|i| self.paths[i].length_m)
     }
 
     /// Lengthening velocities `ldot = -R^T qdot`.
-    pub fn lengthening_velocities(&self, qd: &[f64; N_JOINTS]) -> [f64; N_MUSCLES] {
+    pub fn lengthening_velocities(&self, qd: &[f64; N_JOINTS]) -> [f64; MAX_MUSCLES] {
         std::array::from_fn(|i| -(0..N_JOINTS).map(|j| self.moment_arms[j][i] * qd[j]).sum::<f64>())
     }
 
     /// Joint torques of muscle forces, `T = R f` (N m).
-    pub fn joint_torques(&self, forces: &[f64; N_MUSCLES]) -> [f64; N_JOINTS] {
-        std::array::from_fn(|j| (0..N_MUSCLES).map(|i| self.moment_arms[j][i] * forces[i]).sum())
+    pub fn joint_torques(&self, forces: &[f64; MAX_MUSCLES]) -> [f64; N_JOINTS] {
+        std::array::from_fn(|j| (0..MAX_MUSCLES).map(|i| self.moment_arms[j][i] * forces[i]).sum())
     }
 }
 
-/// Velocity per unit joint rate of a point fixed on `body`, for joint `j`.
 fn point_rate(frames: &ArmFrames, body: Body, p: &Vec3, j: usize) -> Vec3 {
-    let moves = match body {
-        Body::Torso => false,
-        Body::Humerus => j < 2,
-        Body::Forearm => true,
-    };
-    if moves {
-        frames.axes[j].cross(&(p - frames.joint_centre(j)))
-    } else {
-        Vec3::zeros()
-    }
+    frames.point_rate(body, p, j)
 }
 
 fn straight_path(m: &Muscle, frames: &ArmFrames) -> MusclePath {
@@ -225,12 +290,7 @@ fn straight_path(m: &Muscle, frames: &ArmFrames) -> MusclePath {
     let dl_dq = std::array::from_fn(|j| {
         u.dot(&(point_rate(frames, m.insertion_body, &b, j) - point_rate(frames, m.origin_body, &a, j)))
     });
-    MusclePath {
-        length_m: length,
-        dl_dq,
-        points: [a, b, Vec3::zeros(), Vec3::zeros()],
-        n_points: 2,
-    }
+    MusclePath::from_points(length, dl_dq, &[a, b])
 }
 
 /// A 2D path around the elbow circle: its length, the length's gradients with respect to
@@ -316,11 +376,7 @@ fn wrapped_path(m: &Muscle, frames: &ArmFrames, radius: f64) -> MusclePath {
     let length = l2d.hypot(dy);
     // Velocities relative to the humerus (the cylinder's body), in humerus coordinates.
     let rel_rate = |body: Body, p: &Vec3, j: usize| {
-        let mut v = point_rate(frames, body, p, j);
-        if Body::Humerus.moving_joints().contains(&j) {
-            v -= point_rate(frames, Body::Humerus, p, j);
-        }
-        rh_t * v
+        rh_t * (point_rate(frames, body, p, j) - point_rate(frames, Body::Humerus, p, j))
     };
     let dl_dq = std::array::from_fn(|j| {
         let va = rel_rate(m.origin_body, &a_w, j);
@@ -340,10 +396,75 @@ fn wrapped_path(m: &Muscle, frames: &ArmFrames, radius: f64) -> MusclePath {
         points = [a_w, to_world(t_in, y_at(s_in)), to_world(t_out, y_at(s_out)), b_w];
         n_points = 4;
     }
+    MusclePath::from_points(length, dl_dq, &points[..n_points])
+}
+
+/// A path through sites, each segment straight or over its wrapping surface
+/// ([`super::wrapping`]); `wraps` off makes every segment straight. Per segment from `a`
+/// to `b` over a surface fixed on body `w`, in the surface's frame `S`:
+/// `dl/dq_j = g_a . S^T (v_a - v_w(a)) + g_b . S^T (v_b - v_w(b))`, with `g` the length's
+/// gradients and `v_w(p)` the velocity the surface's body gives the point `p`.
+fn site_path(set: &MuscleSet, m: &Muscle, frames: &ArmFrames, wraps: bool) -> MusclePath {
+    let mut points = [Vec3::zeros(); MAX_PATH_POINTS];
+    let mut n = 0;
+    let mut push = |p: Vec3, n: &mut usize| {
+        if *n < MAX_PATH_POINTS {
+            points[*n] = p;
+            *n += 1;
+        }
+    };
+    let mut length = 0.0;
+    let mut dl_dq = [0.0; N_JOINTS];
+    let mut previous: Option<(Site, Vec3)> = None;
+    for (k, site) in m.sites().enumerate() {
+        let b = site.body.to_world(frames, &site.local_m);
+        if let Some((sa, a)) = previous {
+            let surface = m
+                .segment_wraps
+                .get(k - 1)
+                .copied()
+                .flatten()
+                .filter(|_| wraps)
+                .map(|w| &set.wraps[w]);
+            match surface {
+                None => {
+                    let d = b - a;
+                    let l = d.norm();
+                    let u = d / l;
+                    length += l;
+                    for (j, g) in dl_dq.iter_mut().enumerate() {
+                        *g += u.dot(
+                            &(point_rate(frames, site.body, &b, j) - point_rate(frames, sa.body, &a, j)),
+                        );
+                    }
+                }
+                Some(w) => {
+                    let body = frames.bodies[w.body.index()];
+                    let rot = body.rotation * w.frame.rotation;
+                    let centre = body.to_world(&w.frame.origin);
+                    let rt = rot.transpose();
+                    let path = wrap(&w.surface, rt * (a - centre), rt * (b - centre));
+                    length += path.length_m;
+                    let rel = |s: Body, p: &Vec3, j: usize| {
+                        rt * (point_rate(frames, s, p, j) - point_rate(frames, w.body, p, j))
+                    };
+                    for (j, g) in dl_dq.iter_mut().enumerate() {
+                        *g += path.grad_a.dot(&rel(sa.body, &a, j)) + path.grad_b.dot(&rel(site.body, &b, j));
+                    }
+                    if let Some((ta, tb)) = path.tangents {
+                        push(centre + rot * ta, &mut n);
+                        push(centre + rot * tb, &mut n);
+                    }
+                }
+            }
+        }
+        push(b, &mut n);
+        previous = Some((site, b));
+    }
     MusclePath {
         length_m: length,
         dl_dq,
         points,
-        n_points,
+        n_points: n,
     }
 }

@@ -10,10 +10,19 @@
 //! with `r_ji = -dl_i/dq_j` ([`super::muscle_geometry`]). Both are magnitudes (N m). This
 //! is the moment-generating capacity that Holzbaur et al. 2005 (Ann Biomed Eng 33:829,
 //! "isometric joint moment" figures) compare with measured strength.
+//!
+//! A Hill-type muscle (the anatomical arm's, [`super::hill`], rigid tendon, isometric)
+//! gives at most `F0 f_L(l) cos(alpha)` actively, and `F0 f_PE(l) cos(alpha)` passively
+//! whatever its activation. The passive moments `P_j = sum_i F0_i f_PE,i cos(alpha_i) r_ji`
+//! then act in both tests:
+//!
+//! `M+_j = sum_i F0_i f_L,i cos(alpha_i) max(r_ji, 0) + P_j`,
+//! `M-_j = sum_i F0_i f_L,i cos(alpha_i) max(-r_ji, 0) - P_j`.
 
+use super::hill::CurveParams;
 use super::kinematics::ArmFrames;
-use super::muscle_geometry::{MuscleGeometry, MuscleSet};
-use super::{JOINT_NAMES, N_JOINTS};
+use super::muscle_geometry::{MuscleGeometry, MuscleSet, MAX_MUSCLES};
+use super::N_JOINTS;
 use crate::HandwheelError;
 
 /// The largest moment each way about each coordinate (N m, magnitudes), chain order.
@@ -29,13 +38,30 @@ impl Strength {
     /// The strength of `set` at the pose `frames` (see the module's equation).
     pub fn at(set: &MuscleSet, frames: &ArmFrames, elbow_wrap: bool) -> Self {
         let geometry = MuscleGeometry::new(set, frames, elbow_wrap);
-        let fmax = set.fmax();
-        let sum = |j: usize, sign: f64| -> f64 {
-            geometry.moment_arms[j]
-                .iter()
-                .zip(&fmax)
-                .map(|(r, f)| f * (sign * r).max(0.0))
+        let curves = CurveParams::default();
+        let mut active = [0.0; MAX_MUSCLES];
+        let mut passive = [0.0; MAX_MUSCLES];
+        for (i, m) in set.muscles.iter().enumerate() {
+            match &m.fibre {
+                None => active[i] = m.fmax_n,
+                Some(fibre) => {
+                    let st = fibre.state(geometry.paths[i].length_m, 0.0);
+                    active[i] = fibre.tendon_force_n(&curves, m.fmax_n, 1.0, &st)
+                        - fibre.tendon_force_n(&curves, m.fmax_n, 0.0, &st);
+                    passive[i] = fibre.tendon_force_n(&curves, m.fmax_n, 0.0, &st);
+                }
+            }
+        }
+        let passive_nm = |j: usize| -> f64 {
+            (0..set.len())
+                .map(|i| passive[i] * geometry.moment_arms[j][i])
                 .sum()
+        };
+        let sum = |j: usize, sign: f64| -> f64 {
+            (0..set.len())
+                .map(|i| active[i] * (sign * geometry.moment_arms[j][i]).max(0.0))
+                .sum::<f64>()
+                + sign * passive_nm(j)
         };
         Self {
             positive_nm: std::array::from_fn(|j| sum(j, 1.0)),
@@ -43,10 +69,11 @@ impl Strength {
         }
     }
 
-    /// `{coordinate: {"positive_nm": .., "negative_nm": ..}}`.
-    pub fn to_json(&self) -> serde_json::Value {
+    /// `{coordinate: {"positive_nm": .., "negative_nm": ..}}`, the coordinates named `names`
+    /// (chain order).
+    pub fn to_json(&self, names: [&str; N_JOINTS]) -> serde_json::Value {
         let mut m = serde_json::Map::new();
-        for (j, name) in JOINT_NAMES.iter().enumerate() {
+        for (j, name) in names.iter().enumerate() {
             m.insert(
                 name.to_string(),
                 serde_json::json!({"positive_nm": self.positive_nm[j], "negative_nm": self.negative_nm[j]}),
@@ -59,25 +86,26 @@ impl Strength {
 /// A posture given as `COORD=DEG,...` over `base` (rad, chain order): each named
 /// coordinate set, in degrees within [-180, 180]. A bad entry is refused, naming
 /// `posture`.
-pub fn parse_posture(text: &str, base: [f64; N_JOINTS]) -> Result<[f64; N_JOINTS], HandwheelError> {
+pub fn parse_posture(
+    text: &str,
+    names: [&str; N_JOINTS],
+    base: [f64; N_JOINTS],
+) -> Result<[f64; N_JOINTS], HandwheelError> {
     let mut q = base;
     for item in text.split(',').map(str::trim).filter(|s| !s.is_empty()) {
         let (name, deg) = item.split_once('=').ok_or_else(|| {
             HandwheelError::invalid("posture", format!("`{item}`: expected COORD=DEG, e.g. elbow=90"))
         })?;
-        let j = JOINT_NAMES
-            .iter()
-            .position(|n| *n == name.trim())
-            .ok_or_else(|| {
-                HandwheelError::invalid(
-                    "posture",
-                    format!(
-                        "`{}` is not a coordinate; one of: {}",
-                        name.trim(),
-                        JOINT_NAMES.join(", ")
-                    ),
-                )
-            })?;
+        let j = names.iter().position(|n| *n == name.trim()).ok_or_else(|| {
+            HandwheelError::invalid(
+                "posture",
+                format!(
+                    "`{}` is not a coordinate; one of: {}",
+                    name.trim(),
+                    names.join(", ")
+                ),
+            )
+        })?;
         let deg: f64 = deg
             .trim()
             .parse()

@@ -21,7 +21,7 @@ use crate::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RAD};
 use crate::model::closed_chain::{ChainFailure, ChainKinematics, ChainState};
 use crate::model::muscle_geometry::MuscleGeometry;
 use crate::model::plant::{InternalPlant, Plant};
-use crate::model::{BicycleParams, Model, N_JOINTS, N_MUSCLES};
+use crate::model::{BicycleParams, Model, MAX_MUSCLES, N_JOINTS};
 use crate::HandwheelError;
 
 /// One run of the closed loop, split as MuJoCo splits `mjModel` and `mjData`: the model
@@ -318,10 +318,10 @@ impl<'m> Simulation<'m> {
         let pose = work.plant.pose();
         let (mut anti, mut ago) = (0.0, 0.0);
         for j in 0..N_JOINTS {
-            let net: f64 = (0..N_MUSCLES)
+            let net: f64 = (0..MAX_MUSCLES)
                 .map(|i| geometry.moment_arms[j][i] * drive.forces_n[i])
                 .sum();
-            for i in 0..N_MUSCLES {
+            for i in 0..MAX_MUSCLES {
                 let c = geometry.moment_arms[j][i] * drive.forces_n[i];
                 if c * net >= 0.0 {
                     ago += c.abs();

@@ -6,37 +6,37 @@ use crate::control::reflex::{apply_reflex, ReflexGains};
 use crate::model::chain_table::ReducedChain;
 use crate::model::closed_chain::ChainState;
 use crate::model::muscle_geometry::{MuscleGeometry, MuscleSet};
-use crate::model::{N_JOINTS, N_MUSCLES};
+use crate::model::{MAX_MUSCLES, N_JOINTS};
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MuscleCommand {
     pub reflex: ReflexGains,
-    pub fmax_n: [f64; N_MUSCLES],
+    pub fmax_n: [f64; MAX_MUSCLES],
     /// Reference muscle forces and reserve torques of the interval (Eq. 6-8).
-    pub forces_ref_n: [f64; N_MUSCLES],
+    pub forces_ref_n: [f64; MAX_MUSCLES],
     pub reserve_nm: [f64; N_JOINTS],
     /// Desired muscle lengths at the start of the interval and their rates (the pose of
     /// the MPC's command, moving at the command's rate).
-    pub length_des_m: [f64; N_MUSCLES],
-    pub velocity_des_m_s: [f64; N_MUSCLES],
+    pub length_des_m: [f64; MAX_MUSCLES],
+    pub velocity_des_m_s: [f64; MAX_MUSCLES],
 }
 
 /// Muscle forces and joint torques acting at one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drive {
-    pub forces_n: [f64; N_MUSCLES],
+    pub forces_n: [f64; MAX_MUSCLES],
     pub tau_nm: [f64; N_JOINTS],
 }
 
 impl MuscleCommand {
-    pub fn new(reflex: ReflexGains, fmax_n: [f64; N_MUSCLES]) -> Self {
+    pub fn new(reflex: ReflexGains, fmax_n: [f64; MAX_MUSCLES]) -> Self {
         Self {
             reflex,
             fmax_n,
-            forces_ref_n: [0.0; N_MUSCLES],
+            forces_ref_n: [0.0; MAX_MUSCLES],
             reserve_nm: [0.0; N_JOINTS],
-            length_des_m: [0.0; N_MUSCLES],
-            velocity_des_m_s: [0.0; N_MUSCLES],
+            length_des_m: [0.0; MAX_MUSCLES],
+            velocity_des_m_s: [0.0; MAX_MUSCLES],
         }
     }
 
@@ -45,13 +45,13 @@ impl MuscleCommand {
     /// move linearly from their value at the start at the desired rate.
     pub fn forces(
         &self,
-        lengths_m: &[f64; N_MUSCLES],
-        velocities_m_s: &[f64; N_MUSCLES],
+        lengths_m: &[f64; MAX_MUSCLES],
+        velocities_m_s: &[f64; MAX_MUSCLES],
         dt: f64,
-    ) -> [f64; N_MUSCLES] {
-        let length_des: [f64; N_MUSCLES] =
+    ) -> [f64; MAX_MUSCLES] {
+        let length_des: [f64; MAX_MUSCLES] =
             std::array::from_fn(|i| self.length_des_m[i] + self.velocity_des_m_s[i] * dt);
-        let mut forces_n = [0.0; N_MUSCLES];
+        let mut forces_n = [0.0; MAX_MUSCLES];
         apply_reflex(
             &self.reflex,
             &self.fmax_n,

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::model::{Model, ELBOW, JOINT_NAMES, N_JOINTS, N_MUSCLES, SHOULDER_Y, SHOULDER_Z};
+use crate::model::{Model, ELBOW, MAX_MUSCLES, N_JOINTS, SHOULDER_Y, SHOULDER_Z};
 
 use super::params::RunParams;
 
@@ -45,9 +45,9 @@ pub struct StepRecord {
     /// The wrist centre in the torso frame (m).
     pub wrist_position_m: [f64; 3],
     /// Final muscle forces (reference + reflex, clamped).
-    pub forces_n: [f64; N_MUSCLES],
+    pub forces_n: [f64; MAX_MUSCLES],
     /// Reference muscle forces from force sharing (Eq. 6-8).
-    pub forces_ref_n: [f64; N_MUSCLES],
+    pub forces_ref_n: [f64; MAX_MUSCLES],
     /// Reserve actuators' torques from force sharing, chain order (N m).
     pub reserve_nm: [f64; N_JOINTS],
     /// Torque on the wheel from the car.
@@ -90,15 +90,64 @@ impl StepRecord {
     }
 }
 
-/// Peak absolute joint torques over a run (N m).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// Peak absolute joint torques over a run (N m). The fields hold the arm's coordinates by
+/// their place in the chain: for the anatomical arm `shoulder_z` is `elv_angle`,
+/// `shoulder_y` is `shoulder_elv` and `elbow` is `elbow_flexion`. In JSON the keys are the
+/// coordinates' own names (`names`), in the order elbow, first and second shoulder
+/// coordinate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    into = "serde_json::Map<String, serde_json::Value>",
+    try_from = "serde_json::Map<String, serde_json::Value>"
+)]
 pub struct PeakTorques {
-    /// About `elbow` (N m).
+    /// About the elbow (N m).
     pub elbow: f64,
-    /// About `shoulder_z` (N m).
+    /// About the first shoulder coordinate (N m).
     pub shoulder_z: f64,
-    /// About `shoulder_y` (N m).
+    /// About the second shoulder coordinate (N m).
     pub shoulder_y: f64,
+    /// The coordinates' names, chain order.
+    pub names: [String; N_JOINTS],
+}
+
+impl PeakTorques {
+    /// The peak about coordinate `j` (chain order).
+    pub fn of(&self, j: usize) -> f64 {
+        [self.shoulder_z, self.shoulder_y, self.elbow][j]
+    }
+}
+
+impl From<PeakTorques> for serde_json::Map<String, serde_json::Value> {
+    fn from(p: PeakTorques) -> Self {
+        let mut m = serde_json::Map::new();
+        for j in [ELBOW, SHOULDER_Z, SHOULDER_Y] {
+            m.insert(p.names[j].clone(), serde_json::json!(p.of(j)));
+        }
+        m
+    }
+}
+
+impl TryFrom<serde_json::Map<String, serde_json::Value>> for PeakTorques {
+    type Error = String;
+    fn try_from(m: serde_json::Map<String, serde_json::Value>) -> Result<Self, String> {
+        let entries: Vec<(String, f64)> = m
+            .into_iter()
+            .map(|(k, v)| {
+                v.as_f64()
+                    .map(|x| (k.clone(), x))
+                    .ok_or(format!("peak_tau_nm.{k} is not a number"))
+            })
+            .collect::<Result<_, _>>()?;
+        let [(e, elbow), (z, shoulder_z), (y, shoulder_y)] = <[(String, f64); 3]>::try_from(entries)
+            .map_err(|_| "peak_tau_nm needs three coordinates".to_string())?;
+        Ok(Self {
+            elbow,
+            shoulder_z,
+            shoulder_y,
+            names: [z, y, e],
+        })
+    }
 }
 
 /// docs/design.md's summary.json, plus the co-contraction index.
@@ -192,6 +241,7 @@ impl Summary {
                 elbow: peak(&|r| r.tau_nm[ELBOW]),
                 shoulder_z: peak(&|r| r.tau_nm[SHOULDER_Z]),
                 shoulder_y: peak(&|r| r.tau_nm[SHOULDER_Y]),
+                names: model.joint_names().map(String::from),
             },
             peak_wrist_force_n: records
                 .iter()
@@ -203,8 +253,10 @@ impl Summary {
                 .filter(|r| r.reserve_nm.iter().any(|t| t.abs() > reserve_threshold_nm))
                 .count(),
             co_contraction_index: if ago > 0.0 { anti / ago } else { 0.0 },
-            reserve_share_max: reserve_shares(records, |s| s.iter().fold(0.0, |m: f64, v| m.max(*v))),
-            reserve_share_rms: reserve_shares(records, |s| {
+            reserve_share_max: reserve_shares(model.joint_names(), records, |s| {
+                s.iter().fold(0.0, |m: f64, v| m.max(*v))
+            }),
+            reserve_share_rms: reserve_shares(model.joint_names(), records, |s| {
                 (s.iter().map(|v| v * v).sum::<f64>() / s.len().max(1) as f64).sqrt()
             }),
             params: params.to_json_map(),
@@ -234,11 +286,12 @@ pub fn reserve_share_series(records: &[StepRecord], j: usize) -> Vec<f64> {
 /// `{coordinate: statistic(shares over the frames)}` of [`reserve_share_series`]; 0 for a
 /// coordinate that never carries a moment.
 fn reserve_shares(
+    names: [&str; N_JOINTS],
     records: &[StepRecord],
     statistic: impl Fn(&[f64]) -> f64,
 ) -> serde_json::Map<String, serde_json::Value> {
     let mut out = serde_json::Map::new();
-    for (j, name) in JOINT_NAMES.iter().enumerate() {
+    for (j, name) in names.iter().enumerate() {
         let shares = reserve_share_series(records, j);
         let value = if shares.is_empty() {
             0.0

@@ -37,6 +37,7 @@ pub fn run_with_solver(
     solver: SharingSolver,
 ) -> Result<RunOutput, HandwheelError> {
     let started = Instant::now();
+    let model = model.for_arm(params.arm)?;
     let mut sim = Simulation::new(model, params)?.with_solver(solver);
     let mut records = Vec::with_capacity(sim.n_steps());
     let mut failure = None;

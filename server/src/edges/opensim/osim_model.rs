@@ -23,9 +23,11 @@ const HALF_PI: f64 = std::f64::consts::FRAC_PI_2;
 
 fn body_path(body: Body) -> &'static str {
     match body {
-        Body::Torso => "/ground",
+        // The paper's arm has only these three bodies (the others are the torso's and the
+        // forearm's frames there).
+        Body::Torso | Body::Clavicle | Body::Scapula => "/ground",
         Body::Humerus => "/bodyset/humerus",
-        Body::Forearm => "/bodyset/forearm",
+        Body::Forearm | Body::Radius => "/bodyset/forearm",
     }
 }
 

@@ -11,7 +11,7 @@ use crate::control::{ForceSharing, ForceSharingConfig, SharingSolver};
 use crate::edges::files::write_atomic;
 use crate::model::kinematics::ArmFrames;
 use crate::model::muscle_geometry::MuscleGeometry;
-use crate::model::{Model, JOINT_NAMES, N_JOINTS, N_MUSCLES};
+use crate::model::{Model, JOINT_NAMES, MAX_MUSCLES, N_JOINTS};
 use crate::HandwheelError;
 
 /// Timing of the solves.
@@ -143,7 +143,7 @@ fn share_every_frame(
     sharing: &mut ForceSharing,
     frames: &Frames,
     elbow_wrap: bool,
-    out: &mut Vec<([f64; N_MUSCLES], [f64; N_JOINTS])>,
+    out: &mut Vec<([f64; MAX_MUSCLES], [f64; N_JOINTS])>,
 ) -> Result<(), HandwheelError> {
     out.clear();
     for (k, (q, tau)) in frames.q_rad.iter().zip(&frames.tau_nm).enumerate() {

@@ -248,7 +248,7 @@ pub fn write_report(model: &Model, plant: PlantKind, out: &Path) -> Result<Repor
             .map(|g| GripRow {
                 grip_deg: g.grip_deg,
                 height_mm: g.height_m * 1e3,
-                peak_tau_nm: g.output.summary.peak_tau_nm,
+                peak_tau_nm: g.output.summary.peak_tau_nm.clone(),
             })
             .collect(),
         figures: figures::FIGURES.iter().map(|(f, _)| f.to_string()).collect(),

@@ -113,6 +113,7 @@ pub fn run(
 ) -> Result<(Summary, String), HandwheelError> {
     let model = &state.model;
     let started = Instant::now();
+    let model = model.for_arm(params.arm)?;
     let mut sim = Simulation::new(model, params)?;
     let name = new_recording_name();
     let meta = protocol::meta(model, params, sim.n_steps());
@@ -132,7 +133,8 @@ pub fn run(
                 break;
             }
         };
-        let frame = protocol::frame_from_signals(model, params, &protocol::signals_of(&record));
+        let frame =
+            protocol::frame_from_signals(model, params, &protocol::signals_of(&record, model.muscles.len()));
         records.push(record);
         recorder.frame(&frame, || summarise(&records, started));
         pace(started, frame.t, playback);

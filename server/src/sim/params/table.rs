@@ -12,11 +12,17 @@ use super::define::define_params;
 use super::value::ParamValue;
 use super::{ParamSpec, PlantKind, Range};
 use crate::control::Criterion;
-use crate::model::Model;
+use crate::model::{ArmChoice, Model};
 use crate::sim::manoeuvre::Scenario;
 use crate::HandwheelError;
 
 define_params! {
+    arm: ArmChoice {
+        flag: "arm",
+        unit: "",
+        about: "Which arm drives: the paper's (Tables 1-2, ideal force sources) or the anatomical one (MoBL-ARMS shoulder and elbow, 23 muscles on wrapped paths)",
+        default: |m| ArmChoice::Paper,
+    },
     scenario: Scenario {
         flag: "scenario",
         unit: "",

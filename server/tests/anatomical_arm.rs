@@ -1,0 +1,165 @@
+//! The anatomical arm (MoBL-ARMS): its closed chain is exact, its moment arms are the
+//! length derivatives, its inverse dynamics obeys Lagrange's equations, and its default
+//! posture lies in the published driving bands.
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
+
+use handwheel::math::Vec3;
+use handwheel::model::arm_dynamics::{inverse_dynamics, kinetic_energy, potential_energy};
+use handwheel::model::closed_chain::ChainKinematics;
+use handwheel::model::kinematics::{inverse_kinematics, ArmFrames, Body};
+use handwheel::model::muscle_geometry::MuscleGeometry;
+use handwheel::model::Model;
+
+fn model() -> Model {
+    Model::anatomical().expect("the embedded anatomical data parse")
+}
+
+/// The arm's pose at each wheel angle of the steering range, default grip.
+fn poses(m: &Model) -> Vec<[f64; 3]> {
+    steering_range()
+        .map(|theta| {
+            ChainKinematics::new(m, m.wheel.grip_rad, theta, 0.0)
+                .expect("reachable")
+                .frames
+                .q
+        })
+        .collect()
+}
+
+/// Wheel angles over the steering range, +-60 deg in 5 deg steps (rad).
+fn steering_range() -> impl Iterator<Item = f64> {
+    (-12..=12).map(|k| (k as f64 * 5.0).to_radians())
+}
+
+#[test]
+fn the_wrist_stays_on_the_rim_to_a_nanometre_over_the_steering_range() {
+    let m = model();
+    let mut previous: Option<[f64; 3]> = None;
+    for theta in steering_range() {
+        let k = ChainKinematics::new(&m, m.wheel.grip_rad, theta, 0.0).expect("reachable");
+        let residual = (k.frames.wrist - k.grip.position).norm();
+        assert!(residual < 1e-9, "theta {theta}: residual {residual:e} m");
+        if let Some(p) = previous {
+            let jump = (0..3).map(|j| (k.frames.q[j] - p[j]).abs()).fold(0.0, f64::max);
+            assert!(
+                jump < 12f64.to_radians(),
+                "theta {theta}: the pose jumps by {jump} rad"
+            );
+        }
+        previous = Some(k.frames.q);
+        // The inverse kinematics of the wrist's own position returns the same pose.
+        let q = inverse_kinematics(&m.arm, k.frames.wrist).expect("reachable");
+        assert!((0..3).all(|j| (q[j] - k.frames.q[j]).abs() < 1e-9));
+    }
+}
+
+#[test]
+fn moment_arms_are_minus_length_derivatives_wraps_on_and_off() {
+    let m = model();
+    let h = 1e-6;
+    let (mut checked, mut wrapped) = (0, 0);
+    for wraps in [false, true] {
+        for q in poses(&m) {
+            let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), wraps);
+            for j in 0..3 {
+                let (mut qp, mut qm) = (q, q);
+                qp[j] += h;
+                qm[j] -= h;
+                let gp = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, qp), wraps);
+                let gm = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, qm), wraps);
+                for i in 0..m.muscles.len() {
+                    let same_contact = |x: &MuscleGeometry| x.paths[i].n_points == g.paths[i].n_points;
+                    if !(same_contact(&gp) && same_contact(&gm)) {
+                        continue; // a wrap engages between q - h and q + h: no derivative there
+                    }
+                    let fd = -(gp.paths[i].length_m - gm.paths[i].length_m) / (2.0 * h);
+                    let r = g.moment_arms[j][i];
+                    assert!(
+                        (fd - r).abs() < 1e-8,
+                        "{} about {} at {q:?} (wraps {wraps}): analytic {r}, central differences {fd}",
+                        m.muscles.muscles[i].name,
+                        m.joint_names()[j]
+                    );
+                    checked += 1;
+                    wrapped +=
+                        usize::from(wraps && g.paths[i].n_points > m.muscles.muscles[i].sites().count());
+                }
+            }
+        }
+    }
+    assert!(checked > 3000, "{checked} moment arms checked");
+    assert!(wrapped > 300, "only {wrapped} of them over a wrap");
+}
+
+/// `L = T - V` along `q(t)`, each coordinate a sinusoid about a driving pose.
+fn trajectory(t: f64) -> ([f64; 3], [f64; 3], [f64; 3]) {
+    let base = [0.9, 0.65, 1.25];
+    let amp = [0.3, 0.2, 0.4];
+    let w = [2.1, 3.3, 2.7];
+    let q = std::array::from_fn(|j| base[j] + amp[j] * (w[j] * t).sin());
+    let qd = std::array::from_fn(|j| amp[j] * w[j] * (w[j] * t).cos());
+    let qdd = std::array::from_fn(|j| -amp[j] * w[j] * w[j] * (w[j] * t).sin());
+    (q, qd, qdd)
+}
+
+#[test]
+fn inverse_dynamics_obeys_lagrange_s_equations() {
+    let m = model();
+    let lagrangian = |q: [f64; 3], qd: [f64; 3]| {
+        let f = ArmFrames::new(&m.arm, q);
+        kinetic_energy(&m.arm, &f, &qd) - potential_energy(&m.arm, &f)
+    };
+    let h = 1e-5;
+    for k in 0..12 {
+        let t = 0.13 * k as f64;
+        let (q, qd, qdd) = trajectory(t);
+        let tau = inverse_dynamics(
+            &m.arm,
+            &ArmFrames::new(&m.arm, q),
+            &qd,
+            &qdd,
+            &Vec3::zeros(),
+            true,
+        );
+        for j in 0..3 {
+            // d/dt dL/dqd_j by central differences in time, dL/dq_j in q_j.
+            let dl_dqd = |t: f64| {
+                let (q, qd, _) = trajectory(t);
+                let (mut a, mut b) = (qd, qd);
+                a[j] += h;
+                b[j] -= h;
+                (lagrangian(q, a) - lagrangian(q, b)) / (2.0 * h)
+            };
+            let ddt = (dl_dqd(t + h) - dl_dqd(t - h)) / (2.0 * h);
+            let (mut a, mut b) = (q, q);
+            a[j] += h;
+            b[j] -= h;
+            let dl_dq = (lagrangian(a, qd) - lagrangian(b, qd)) / (2.0 * h);
+            let lagrange = ddt - dl_dq;
+            assert!(
+                (lagrange - tau[j]).abs() < 1e-5 * (1.0 + tau[j].abs()),
+                "t {t}, {}: inverse dynamics {}, Lagrange {lagrange}",
+                m.joint_names()[j],
+                tau[j]
+            );
+        }
+    }
+}
+
+#[test]
+fn the_default_posture_lies_in_the_published_driving_bands() {
+    let m = model();
+    let k = ChainKinematics::new(&m, m.wheel.grip_rad, 0.0, 0.0).expect("reachable");
+    let d = k.frames.elbow - k.frames.bodies[Body::Humerus.index()].origin;
+    // Humerothoracic angles in the torso's sagittal and frontal planes.
+    let flexion = d.x.atan2(-d.z).to_degrees();
+    let abduction = (-d.y).atan2(-d.z).to_degrees();
+    let elbow = k.frames.q[2].to_degrees();
+    let recline = m.arm.gravity().x.atan2(-m.arm.gravity().z).to_degrees().abs();
+    println!("flexion {flexion:.1} deg, abduction {abduction:.1} deg, elbow {elbow:.1} deg, recline {recline:.1} deg");
+    assert!((30.0..=50.0).contains(&flexion), "shoulder flexion {flexion}");
+    assert!((10.0..=25.0).contains(&abduction), "abduction {abduction}");
+    assert!((60.0..=100.0).contains(&elbow), "elbow flexion {elbow}");
+    assert!((20.0..=25.0).contains(&recline), "recline {recline}");
+}
