@@ -163,3 +163,27 @@ fn the_default_posture_lies_in_the_published_driving_bands() {
     assert!((60.0..=100.0).contains(&elbow), "elbow flexion {elbow}");
     assert!((20.0..=25.0).contains(&recline), "recline {recline}");
 }
+
+#[test]
+fn the_girdle_rhythm_gives_the_posterior_deltoid_its_abduction_moment_arm() {
+    // docs/physiology-and-steering.md: DELT3, hanging, +17.9 mm about shoulder_elv with the
+    // girdle and -0.2 mm without (MyoArm). The arm hangs in the plane of abduction.
+    let m = model();
+    let i = m.muscles.index_of("DELT3").unwrap();
+    let q = [0.0, 1e-4, 0.0];
+    let arm = |with_rhythm: bool| {
+        let mut arm = m.arm.clone();
+        if !with_rhythm {
+            arm.anatomy = Some(Box::new(m.arm.anatomy().unwrap().without_rhythm()));
+        }
+        MuscleGeometry::new(&m.muscles, &ArmFrames::new(&arm, q), true).moment_arms[1][i]
+    };
+    let (with, without) = (arm(true), arm(false));
+    println!(
+        "DELT3 about shoulder_elv, hanging: {:.2} mm with the rhythm, {:.2} mm without",
+        with * 1e3,
+        without * 1e3
+    );
+    assert!((with - 0.0179).abs() < 1.5e-3, "with the rhythm: {with}");
+    assert!(without.abs() < 1.5e-3, "without: {without}");
+}

@@ -74,6 +74,9 @@ pub(crate) struct Chain {
     pub masses: Vec<MassBody>,
     /// The wrist centre in the radius frame (m).
     pub wrist_m: Vec3,
+    /// The elementary joints before this index move the shoulder girdle (clavicle and
+    /// scapula, with their "unrotation" phantoms); the glenohumeral ones follow.
+    pub girdle_joints: usize,
 }
 
 /// Frames, velocities and accelerations along the chain: index 0 is the thorax, `k + 1`

@@ -101,7 +101,11 @@ impl Anatomy {
         let mut joints = Vec::with_capacity(MAX_ELEMENTARY);
         let mut frame_of = [None; N_BODIES];
         let mut masses = Vec::new();
+        let mut girdle_joints = 0;
         for name in chain_bodies {
+            if name == "humphant" {
+                girdle_joints = joints.len();
+            }
             let b = body(name)?;
             if b.joint.orientation_in_parent_rad != [0.0; 3] {
                 return Err(invalid(format!(
@@ -165,6 +169,7 @@ impl Anatomy {
             frame_of,
             masses,
             wrist_m,
+            girdle_joints,
         };
         // Put the torso origin at the glenohumeral centre of the hanging arm.
         let gh = chain.frames([0.0; N_JOINTS]).bodies[Body::Humerus.index()].origin;
@@ -191,6 +196,17 @@ impl Anatomy {
     /// The frames of pose `q` (rad, chain order).
     pub fn frames(&self, q: [f64; N_JOINTS]) -> ArmFrames {
         self.chain.frames(q)
+    }
+
+    /// The same arm with the shoulder girdle fixed at its pose of the hanging arm: a
+    /// thorax-fixed glenohumeral joint, without MoBL-ARMS's scapulohumeral rhythm (for
+    /// comparison; the torso origin stays where it was).
+    pub fn without_rhythm(&self) -> Self {
+        let mut a = self.clone();
+        for e in &mut a.chain.joints[..self.chain.girdle_joints] {
+            e.coupling = [0.0; N_JOINTS];
+        }
+        a
     }
 }
 
