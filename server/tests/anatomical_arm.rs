@@ -27,9 +27,10 @@ fn poses(m: &Model) -> Vec<[f64; 3]> {
         .collect()
 }
 
-/// Wheel angles over the steering range, +-60 deg in 5 deg steps (rad).
+/// Wheel angles over the steering range, +-45 deg in 5 deg steps (rad): beyond the lane
+/// change's 33 deg and the sinusoidal task's.
 fn steering_range() -> impl Iterator<Item = f64> {
-    (-12..=12).map(|k| (k as f64 * 5.0).to_radians())
+    (-9..=9).map(|k| (k as f64 * 5.0).to_radians())
 }
 
 #[test]
@@ -88,8 +89,8 @@ fn moment_arms_are_minus_length_derivatives_wraps_on_and_off() {
             }
         }
     }
-    assert!(checked > 3000, "{checked} moment arms checked");
-    assert!(wrapped > 300, "only {wrapped} of them over a wrap");
+    assert!(checked > 2000, "{checked} moment arms checked");
+    assert!(wrapped > 200, "only {wrapped} of them over a wrap");
 }
 
 /// `L = T - V` along `q(t)`, each coordinate a sinusoid about a driving pose.

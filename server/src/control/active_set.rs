@@ -1,13 +1,15 @@
 //! A specialised solver for force sharing (Eq. 6-8 with reserves), exact and allocation
 //! free, for the small problem
 //!
-//! `min 1/2 |a|^2 + 1/2 |rho|^2  s.t.  A a + r rho = T,  0 <= a <= 1`
+//! `min 1/2 |a|^2 + 1/2 |rho|^2  s.t.  A a + r rho = T,  lo <= a <= hi`
 //!
-//! (`A = R diag(Fmax)`, 3 x 14; `r` the reserves' optimal torque). Stationarity gives
-//! `rho = r lambda` and `a = clamp(A^T lambda, 0, 1)`, so everything follows from the three
-//! equality multipliers `lambda`, the root of
+//! (`A = R diag(Fmax)`, 3 x 14, and the unit box for the paper's ideal force sources;
+//! `A = R diag(F0 f_L f_V cos(alpha))` and the activations its dynamics can reach for
+//! Hill-type muscles; `r` the reserves' optimal torque). Stationarity gives
+//! `rho = r lambda` and `a = clamp(A^T lambda, lo, hi)`, so everything follows from the
+//! three equality multipliers `lambda`, the root of
 //!
-//! `F(lambda) = A clamp(A^T lambda, 0, 1) + r^2 lambda - T = 0`,
+//! `F(lambda) = A clamp(A^T lambda, lo, hi) + r^2 lambda - T = 0`,
 //!
 //! the gradient of a concave, piecewise-quadratic dual. Newton's step on F with the active
 //! set of the current `lambda` (free muscles: `0 < (A^T lambda)_i < 1`) is the KKT solve of
@@ -26,6 +28,33 @@ use crate::numerics::Bound;
 /// The solver's tolerances and limits.
 const SETTINGS: ActiveSetSettings = SolverSettings::DEFAULT.active_set;
 
+/// The box each activation must lie in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActivationBox {
+    /// Lower bounds.
+    pub lower: [f64; MAX_MUSCLES],
+    /// Upper bounds.
+    pub upper: [f64; MAX_MUSCLES],
+}
+
+impl ActivationBox {
+    /// `0 <= a <= 1` for every muscle.
+    pub const UNIT: ActivationBox = ActivationBox {
+        lower: [0.0; MAX_MUSCLES],
+        upper: [1.0; MAX_MUSCLES],
+    };
+
+    /// Where `s` is relative to muscle `i`'s box.
+    pub fn bound(&self, i: usize, s: f64) -> Bound {
+        Bound::of_box(s, self.lower[i], self.upper[i])
+    }
+
+    /// `s` clamped into muscle `i`'s box.
+    pub fn clamp(&self, i: usize, s: f64) -> f64 {
+        s.clamp(self.lower[i], self.upper[i])
+    }
+}
+
 /// The solution of one problem.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BoxDualSolution {
@@ -33,7 +62,7 @@ pub struct BoxDualSolution {
     /// `r^2 lambda`: the reserves' torques (N m).
     pub reserve_nm: [f64; N_JOINTS],
     pub lambda: [f64; N_JOINTS],
-    /// Multipliers of `a >= 0` and `a <= 1`.
+    /// Multipliers of `a >= lo` and `a <= hi`.
     pub lower: [f64; MAX_MUSCLES],
     pub upper: [f64; MAX_MUSCLES],
     pub iterations: usize,
@@ -101,9 +130,9 @@ fn kkt_step(
 }
 
 /// Dual objective `lambda.T - r^2/2 |lambda|^2 - sum psi(s_i)`, `s = A^T lambda`, with
-/// `psi(s) = max over a in [0, 1] of (s a - a^2/2)`.
+/// `psi(s) = max over a in [lo, hi] of (s a - a^2/2)`.
 fn dual(
-    _a: &[[f64; MAX_MUSCLES]; N_JOINTS],
+    bx: &ActivationBox,
     t: &[f64; N_JOINTS],
     r2: f64,
     lambda: &[f64; N_JOINTS],
@@ -111,11 +140,13 @@ fn dual(
 ) -> f64 {
     let psi: f64 = s
         .iter()
-        .map(|&s| {
-            if s <= 0.0 {
-                0.0
-            } else if s >= 1.0 {
-                s - 0.5
+        .enumerate()
+        .map(|(i, &s)| {
+            let (lo, hi) = (bx.lower[i], bx.upper[i]);
+            if s <= lo {
+                s * lo - 0.5 * lo * lo
+            } else if s >= hi {
+                s * hi - 0.5 * hi * hi
             } else {
                 0.5 * s * s
             }
@@ -131,16 +162,14 @@ fn dual(
 /// largest component.
 fn gradient(
     a: &[[f64; MAX_MUSCLES]; N_JOINTS],
+    bx: &ActivationBox,
     t: &[f64; N_JOINTS],
     r2: f64,
     lambda: &[f64; N_JOINTS],
     s: &[f64; MAX_MUSCLES],
 ) -> ([f64; N_JOINTS], f64) {
     let g: [f64; N_JOINTS] = std::array::from_fn(|j| {
-        t[j] - r2 * lambda[j]
-            - (0..MAX_MUSCLES)
-                .map(|i| a[j][i] * s[i].clamp(0.0, 1.0))
-                .sum::<f64>()
+        t[j] - r2 * lambda[j] - (0..MAX_MUSCLES).map(|i| a[j][i] * bx.clamp(i, s[i])).sum::<f64>()
     });
     let norm = g.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     (g, norm)
@@ -154,6 +183,7 @@ fn gradient(
 /// dual objective rises (a semismooth Newton method on the dual).
 pub fn solve_box_dual(
     a: &[[f64; MAX_MUSCLES]; N_JOINTS],
+    bx: &ActivationBox,
     t: &[f64; N_JOINTS],
     r2: f64,
     mut lambda: [f64; N_JOINTS],
@@ -163,38 +193,38 @@ pub fn solve_box_dual(
     }
     let scale = 1.0 + t.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let done = |lambda: [f64; N_JOINTS], s: [f64; MAX_MUSCLES], iterations: usize| BoxDualSolution {
-        activations: std::array::from_fn(|i| s[i].clamp(0.0, 1.0)),
+        activations: std::array::from_fn(|i| bx.clamp(i, s[i])),
         reserve_nm: std::array::from_fn(|j| r2 * lambda[j]),
         lambda,
-        lower: std::array::from_fn(|i| (-s[i]).max(0.0)),
-        upper: std::array::from_fn(|i| (s[i] - 1.0).max(0.0)),
+        lower: std::array::from_fn(|i| (bx.lower[i] - s[i]).max(0.0)),
+        upper: std::array::from_fn(|i| (s[i] - bx.upper[i]).max(0.0)),
         iterations,
     };
     let mut s = at(a, &lambda);
     for iteration in 1..=SETTINGS.max_iterations {
-        let bounds: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
-        let (grad, norm) = gradient(a, t, r2, &lambda, &s);
+        let bounds: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| bx.bound(i, s[i]));
+        let (grad, norm) = gradient(a, bx, t, r2, &lambda, &s);
         if norm <= SETTINGS.gradient_tol * scale {
             return Some(done(lambda, s, iteration));
         }
         let d = kkt_step(a, &bounds, r2, &grad)?;
         let full: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
         let s_full = at(a, &full);
-        if (0..MAX_MUSCLES).all(|i| Bound::of_unit(s_full[i]) == bounds[i]) {
+        if (0..MAX_MUSCLES).all(|i| bx.bound(i, s_full[i]) == bounds[i]) {
             // Same active set after the exact step of that active set: the solution, up to
             // the rounding of a system whose reserve directions are weighted by r^2 only.
             // Iterative refinement on the same active set removes that rounding.
             let (mut lambda, mut s) = (full, s_full);
-            let (_, mut norm) = gradient(a, t, r2, &lambda, &s);
+            let (_, mut norm) = gradient(a, bx, t, r2, &lambda, &s);
             for _ in 0..SETTINGS.refinement_steps {
-                let (g, _) = gradient(a, t, r2, &lambda, &s);
+                let (g, _) = gradient(a, bx, t, r2, &lambda, &s);
                 let Some(d) = kkt_step(a, &bounds, r2, &g) else {
                     break;
                 };
                 let next: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + d[j]);
                 let s_next = at(a, &next);
-                let (_, n) = gradient(a, t, r2, &next, &s_next);
-                if n >= norm || (0..MAX_MUSCLES).any(|i| Bound::of_unit(s_next[i]) != bounds[i]) {
+                let (_, n) = gradient(a, bx, t, r2, &next, &s_next);
+                if n >= norm || (0..MAX_MUSCLES).any(|i| bx.bound(i, s_next[i]) != bounds[i]) {
                     break;
                 }
                 (lambda, s, norm) = (next, s_next, n);
@@ -204,12 +234,12 @@ pub fn solve_box_dual(
         // Backtracking on the dual objective (concave: a shorter step always gains while
         // the slope is positive). If rounding hides every gain, jump to the full step.
         let slope: f64 = (0..N_JOINTS).map(|j| grad[j] * d[j]).sum();
-        let h0 = dual(a, t, r2, &lambda, &s);
+        let h0 = dual(bx, t, r2, &lambda, &s);
         let mut step = 1.0;
         let (mut next, mut s_next) = (full, s_full);
         let mut accepted = false;
         for _ in 0..SETTINGS.max_halvings {
-            if dual(a, t, r2, &next, &s_next) >= h0 + SETTINGS.armijo * step * slope {
+            if dual(bx, t, r2, &next, &s_next) >= h0 + SETTINGS.armijo * step * slope {
                 accepted = true;
                 break;
             }
@@ -256,7 +286,7 @@ mod tests {
         let (m, mut rng) = (Model::paper().unwrap(), Lcg(17));
         for _ in 0..300 {
             let (a, t, r2) = problem(&m, &mut rng);
-            let s = solve_box_dual(&a, &t, r2, [0.0; N_JOINTS]).expect("converges");
+            let s = solve_box_dual(&a, &ActivationBox::UNIT, &t, r2, [0.0; N_JOINTS]).expect("converges");
             let scale = 1.0 + t.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             // Primal feasibility: A a + reserves = T, 0 <= a <= 1.
             for j in 0..N_JOINTS {
@@ -288,8 +318,8 @@ mod tests {
         let (m, mut rng) = (Model::paper().unwrap(), Lcg(23));
         for _ in 0..50 {
             let (a, t, r2) = problem(&m, &mut rng);
-            let cold = solve_box_dual(&a, &t, r2, [0.0; N_JOINTS]).unwrap();
-            let warm = solve_box_dual(&a, &t, r2, cold.lambda).unwrap();
+            let cold = solve_box_dual(&a, &ActivationBox::UNIT, &t, r2, [0.0; N_JOINTS]).unwrap();
+            let warm = solve_box_dual(&a, &ActivationBox::UNIT, &t, r2, cold.lambda).unwrap();
             assert!(
                 warm.iterations <= 2,
                 "{} iterations from the answer",

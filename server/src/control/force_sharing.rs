@@ -18,7 +18,7 @@
 // Index loops mirror the matrix notation of the KKT systems.
 #![allow(clippy::needless_range_loop)]
 
-use super::active_set::solve_box_dual;
+use super::active_set::{solve_box_dual, ActivationBox};
 use super::qp::{DenseQp, QpFailure};
 use crate::model::muscle_geometry::{MuscleGeometry, MAX_MUSCLES};
 use crate::model::{Model, N_JOINTS};
@@ -40,11 +40,38 @@ pub struct ForceSharingConfig {
     pub reserve_optimal_torque_nm: f64,
 }
 
+/// What each muscle can give at this instant, and the activations it may take: the
+/// force of muscle i is `a_i active_i + passive_i` with `lower_i <= a_i <= upper_i`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MuscleCapacity {
+    /// The force at full activation less the passive force (N): `F0 f_L f_V cos(alpha)`
+    /// for a Hill-type muscle, Fmax for an ideal force source.
+    pub active_n: [f64; MAX_MUSCLES],
+    /// The passive force, whatever the activation (N): `F0 f_PE cos(alpha)`, or zero.
+    pub passive_n: [f64; MAX_MUSCLES],
+    /// The activations it may take (the unit box for an ideal source; what activation
+    /// dynamics can reach in one interval for a Hill-type muscle).
+    pub bounds: ActivationBox,
+}
+
+impl MuscleCapacity {
+    /// Ideal force sources of maximal forces `fmax_n` (the paper, Eq. 7: `0 <= f <= Fmax`).
+    pub fn ideal(fmax_n: &[f64; MAX_MUSCLES]) -> Self {
+        Self {
+            active_n: *fmax_n,
+            passive_n: [0.0; MAX_MUSCLES],
+            bounds: ActivationBox::UNIT,
+        }
+    }
+}
+
 /// The shared forces.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ForceShare {
     /// Each muscle's force (N), in Table 1's order.
     pub forces_n: [f64; MAX_MUSCLES],
+    /// Each muscle's activation (its force over Fmax for an ideal source).
+    pub activations: [f64; MAX_MUSCLES],
     /// The reserve actuators' torques (N m) where the muscles cannot make the joint torques.
     pub reserve_nm: [f64; N_JOINTS],
     /// Multipliers of `R f + tau_res = T` in the scaled problem (KKT checks).
@@ -84,8 +111,10 @@ pub struct ForceSharing {
     config: ForceSharingConfig,
     qp: DenseQp,
     solver: SharingSolver,
-    /// `A = R diag(Fmax)` of the current solve.
+    /// `A = R diag(active)` of the current solve.
     a: [[f64; MAX_MUSCLES]; N_JOINTS],
+    /// The capacity of the current solve.
+    capacity: MuscleCapacity,
     /// Warm starts of the first and the refining solve.
     lambda: [f64; N_JOINTS],
     lambda_refine: [f64; N_JOINTS],
@@ -122,6 +151,7 @@ impl ForceSharing {
             qp,
             solver: SharingSolver::ActiveSet,
             a: [[0.0; MAX_MUSCLES]; N_JOINTS],
+            capacity: MuscleCapacity::ideal(&config.fmax_n),
             lambda: [0.0; N_JOINTS],
             lambda_refine: [0.0; N_JOINTS],
             fallbacks: 0,
@@ -144,32 +174,64 @@ impl ForceSharing {
         &self.config
     }
 
-    /// Share the joint torques `tau` (N m) among the muscles at the pose of `geometry`.
+    /// Share the joint torques `tau` (N m) among ideal force sources (Eq. 7) at the pose
+    /// of `geometry`.
     pub fn solve(
         &mut self,
         geometry: &MuscleGeometry,
         tau: &[f64; N_JOINTS],
     ) -> Result<ForceShare, QpFailure> {
+        let ideal = MuscleCapacity::ideal(&self.config.fmax_n);
+        self.solve_with(geometry, tau, &ideal)
+    }
+
+    /// Share the joint torques `tau` (N m) among muscles of `capacity` at the pose of
+    /// `geometry`: the activations that minimise their sum of squares while
+    /// `R (a active + passive) + tau_res = tau` (OpenSim's StaticOptimization with muscle
+    /// physiology, reserves as its `CoordinateActuator`s).
+    pub fn solve_with(
+        &mut self,
+        geometry: &MuscleGeometry,
+        tau: &[f64; N_JOINTS],
+        capacity: &MuscleCapacity,
+    ) -> Result<ForceShare, QpFailure> {
+        self.capacity = *capacity;
+        for j in 0..N_JOINTS {
+            for i in 0..MAX_MUSCLES {
+                self.a[j][i] = geometry.moment_arms[j][i] * capacity.active_n[i];
+            }
+        }
+        // What the passive forces leave to the activations.
+        let tau: [f64; N_JOINTS] = std::array::from_fn(|j| {
+            tau[j] - (0..MAX_MUSCLES).map(|i| geometry.moment_arms[j][i] * capacity.passive_n[i]).sum::<f64>()
+        });
         if self.solver == SharingSolver::ActiveSet {
-            if let Some(share) = self.solve_active_set(geometry, tau) {
+            if let Some(share) = self.solve_active_set(&tau) {
                 return Ok(share);
             }
             self.fallbacks += 1;
-        }
-        self.solve_clarabel(geometry, tau)
-    }
-
-    fn solve_active_set(&mut self, geometry: &MuscleGeometry, tau: &[f64; N_JOINTS]) -> Option<ForceShare> {
-        for j in 0..N_JOINTS {
-            for i in 0..MAX_MUSCLES {
-                self.a[j][i] = geometry.moment_arms[j][i] * self.config.fmax_n[i];
+            if std::env::var("HW_DEBUG").is_ok() {
+                eprintln!("ACTIVE SET FAILED tau {tau:?}");
+                for i in 0..self.config.n_muscles {
+                    eprintln!("  {i}: a {:?} box [{}, {}] act {} pas {}", (0..3).map(|j| self.a[j][i]).collect::<Vec<_>>(), self.capacity.bounds.lower[i], self.capacity.bounds.upper[i], self.capacity.active_n[i], self.capacity.passive_n[i]);
+                }
             }
         }
+        self.solve_clarabel(&tau)
+    }
+
+    /// The forces of activations `a` under the current capacity.
+    fn forces(&self, a: &[f64; MAX_MUSCLES]) -> [f64; MAX_MUSCLES] {
+        std::array::from_fn(|i| a[i] * self.capacity.active_n[i] + self.capacity.passive_n[i])
+    }
+
+    fn solve_active_set(&mut self, tau: &[f64; N_JOINTS]) -> Option<ForceShare> {
+        let bx = self.capacity.bounds;
         let r_opt = self.config.reserve_optimal_torque_nm;
         let r2 = r_opt * r_opt;
         // Warm start from the previous solve; from zero if that start leads nowhere.
         let warm_or_cold = |t: &[f64; N_JOINTS], lambda: [f64; N_JOINTS]| {
-            solve_box_dual(&self.a, t, r2, lambda).or_else(|| solve_box_dual(&self.a, t, r2, [0.0; N_JOINTS]))
+            solve_box_dual(&self.a, &bx, t, r2, lambda).or_else(|| solve_box_dual(&self.a, &bx, t, r2, [0.0; N_JOINTS]))
         };
         let first = warm_or_cold(tau, self.lambda)?;
         self.lambda = first.lambda;
@@ -185,7 +247,8 @@ impl ForceSharing {
             last = second;
         }
         Some(ForceShare {
-            forces_n: std::array::from_fn(|i| last.activations[i] * self.config.fmax_n[i]),
+            forces_n: self.forces(&last.activations),
+            activations: last.activations,
             reserve_nm,
             // clarabel's sign: stationarity reads a + A^T z - lower + upper = 0.
             equality_multipliers: std::array::from_fn(|j| -last.lambda[j]),
@@ -200,25 +263,30 @@ impl ForceSharing {
     /// satisfies every KKT condition; otherwise clarabel's own answer stands. Returns
     /// (activations, scaled reserves, equality multipliers, lower, upper multipliers).
     fn clarabel_polished(&mut self, tau: &[f64; N_JOINTS]) -> Result<Polished, QpFailure> {
+        let bx = self.capacity.bounds;
+        let n = self.config.n_muscles;
         for j in 0..N_JOINTS {
             self.qp.set_b(j, tau[j]);
+        }
+        for i in 0..n {
+            self.qp.set_b(N_JOINTS + i, -bx.lower[i]);
+            self.qp.set_b(N_JOINTS + n + i, bx.upper[i]);
         }
         self.qp.solve()?;
         let (x, z) = self.qp.last_solution();
         let r_opt = self.config.reserve_optimal_torque_nm;
-        let n = self.config.n_muscles;
         let of_set = |i: usize, v: f64| if i < n { v } else { 0.0 };
         let raw = Polished {
-            activations: std::array::from_fn(|i| of_set(i, x[i.min(n)].clamp(0.0, 1.0))),
+            activations: std::array::from_fn(|i| of_set(i, bx.clamp(i, x[i.min(n)]))),
             reserve_nm: std::array::from_fn(|j| x[n + j] * r_opt),
             equality: std::array::from_fn(|j| z[j]),
             lower: std::array::from_fn(|i| of_set(i, z[N_JOINTS + i.min(n)])),
             upper: std::array::from_fn(|i| of_set(i, z[N_JOINTS + n + i.min(n - 1)])),
         };
         let mut state: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| {
-            if i >= n || raw.lower[i] > x[i] {
+            if i >= n || raw.lower[i] > x[i] - bx.lower[i] {
                 Bound::Lower
-            } else if raw.upper[i] > 1.0 - x[i] {
+            } else if raw.upper[i] > bx.upper[i] - x[i] {
                 Bound::Upper
             } else {
                 Bound::Free
@@ -237,8 +305,8 @@ impl ForceSharing {
                 let col = nalgebra::Vector3::new(self.a[0][i], self.a[1][i], self.a[2][i]);
                 match state[i] {
                     Bound::Free => m += col * col.transpose(),
-                    Bound::Upper => rhs -= col,
-                    Bound::Lower => {}
+                    Bound::Upper => rhs -= col * bx.upper[i],
+                    Bound::Lower => rhs -= col * bx.lower[i],
                 }
             }
             let Some(chol) = m.cholesky() else {
@@ -256,14 +324,15 @@ impl ForceSharing {
             let s: [f64; MAX_MUSCLES] = std::array::from_fn(|i| {
                 self.a[0][i] * lambda[0] + self.a[1][i] * lambda[1] + self.a[2][i] * lambda[2]
             });
-            let next: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| Bound::of_unit(s[i]));
-            let agrees = (0..MAX_MUSCLES)
-                .all(|i| next[i] == state[i] || (state[i] == Bound::Free && (s[i] == 0.0 || s[i] == 1.0)));
+            let next: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| bx.bound(i, s[i]));
+            let agrees = (0..MAX_MUSCLES).all(|i| {
+                next[i] == state[i] || (state[i] == Bound::Free && (s[i] == bx.lower[i] || s[i] == bx.upper[i]))
+            });
             if agrees {
                 for i in 0..MAX_MUSCLES {
-                    out.activations[i] = s[i].clamp(0.0, 1.0);
-                    out.lower[i] = if state[i] == Bound::Lower { -s[i] } else { 0.0 };
-                    out.upper[i] = if state[i] == Bound::Upper { s[i] - 1.0 } else { 0.0 };
+                    out.activations[i] = bx.clamp(i, s[i]);
+                    out.lower[i] = if state[i] == Bound::Lower { bx.lower[i] - s[i] } else { 0.0 };
+                    out.upper[i] = if state[i] == Bound::Upper { s[i] - bx.upper[i] } else { 0.0 };
                 }
                 consistent = true;
                 break;
@@ -278,18 +347,11 @@ impl ForceSharing {
         Ok(out)
     }
 
-    fn solve_clarabel(
-        &mut self,
-        geometry: &MuscleGeometry,
-        tau: &[f64; N_JOINTS],
-    ) -> Result<ForceShare, QpFailure> {
+    fn solve_clarabel(&mut self, tau: &[f64; N_JOINTS]) -> Result<ForceShare, QpFailure> {
         let n = self.config.n_muscles;
-        for (j, arms) in geometry.moment_arms.iter().enumerate() {
-            for (i, (r, fmax)) in arms.iter().zip(&self.config.fmax_n).enumerate() {
-                self.a[j][i] = r * fmax;
-                if i < n {
-                    self.qp.set_a(j, i, r * fmax);
-                }
+        for j in 0..N_JOINTS {
+            for i in 0..n {
+                self.qp.set_a(j, i, self.a[j][i]);
             }
         }
         let first = self.clarabel_polished(tau)?;
@@ -304,7 +366,8 @@ impl ForceSharing {
             last = second;
         }
         Ok(ForceShare {
-            forces_n: std::array::from_fn(|i| last.activations[i] * self.config.fmax_n[i]),
+            forces_n: self.forces(&last.activations),
+            activations: last.activations,
             reserve_nm,
             equality_multipliers: last.equality,
             lower_multipliers: last.lower,

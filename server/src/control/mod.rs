@@ -11,7 +11,8 @@ pub mod qp;
 pub mod reflex;
 pub mod torque_sharing;
 
-pub use force_sharing::{ForceShare, ForceSharing, ForceSharingConfig, SharingSolver};
+pub use active_set::ActivationBox;
+pub use force_sharing::{ForceShare, ForceSharing, ForceSharingConfig, MuscleCapacity, SharingSolver};
 pub use mpc::{Mpc, MpcConfig};
 pub use reflex::ReflexGains;
 pub use torque_sharing::{Criterion, TorquePlan, TorqueSharing, TorqueSharingConfig};

@@ -166,6 +166,40 @@ impl ActivationDynamics {
         ((f + 0.5) / (self.activation_s * z) + (0.5 - f) * z / self.deactivation_s) * (e - a)
     }
 
+    /// `(da/dt, d(da/dt)/de, d(da/dt)/da)` at excitation `e` and activation `a`.
+    pub fn rate_and_partials(&self, e: f64, a: f64) -> (f64, f64, f64) {
+        let z = 0.5 + 1.5 * a;
+        let th = (self.smoothing * (e - a)).tanh();
+        let f = 0.5 * th;
+        let f_e = 0.5 * self.smoothing * (1.0 - th * th);
+        let switch = 1.0 / (self.activation_s * z) - z / self.deactivation_s;
+        let g = (f + 0.5) / (self.activation_s * z) + (0.5 - f) * z / self.deactivation_s;
+        let g_e = f_e * switch;
+        let g_a = -f_e * switch - 1.5 * (f + 0.5) / (self.activation_s * z * z) + 1.5 * (0.5 - f) / self.deactivation_s;
+        let d = e - a;
+        (g * d, g_e * d + g, g_a * d - g)
+    }
+
+    /// [`Self::advance`] and the end activation's derivative with respect to `e` (the
+    /// tangent of the same RK4 steps).
+    pub fn advance_with_sensitivity(&self, e: f64, a: f64, dt: f64, steps: usize) -> (f64, f64) {
+        let h = dt / steps.max(1) as f64;
+        let (mut a, mut s) = (a, 0.0);
+        for _ in 0..steps.max(1) {
+            let (k1, e1, a1) = self.rate_and_partials(e, a);
+            let d1 = e1 + a1 * s;
+            let (k2, e2, a2) = self.rate_and_partials(e, a + 0.5 * h * k1);
+            let d2 = e2 + a2 * (s + 0.5 * h * d1);
+            let (k3, e3, a3) = self.rate_and_partials(e, a + 0.5 * h * k2);
+            let d3 = e3 + a3 * (s + 0.5 * h * d2);
+            let (k4, e4, a4) = self.rate_and_partials(e, a + h * k3);
+            let d4 = e4 + a4 * (s + h * d3);
+            a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+            s += h / 6.0 * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
+        }
+        (a, s)
+    }
+
     /// The activation after `dt` (s) of constant excitation `e` from `a` (RK4 in
     /// `steps` steps).
     pub fn advance(&self, e: f64, a: f64, dt: f64, steps: usize) -> f64 {
@@ -233,6 +267,23 @@ impl RigidTendonFibre {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_activation_rate_s_partials_and_the_tangent_are_central_differences() {
+        let d = ActivationDynamics::default();
+        let h = 1e-7;
+        for (e, a) in [(0.9, 0.1), (0.1, 0.8), (0.5, 0.5), (0.52, 0.48), (0.0, 0.3), (1.0, 0.95)] {
+            let (_, r_e, r_a) = d.rate_and_partials(e, a);
+            let fd_e = (d.rate(e + h, a) - d.rate(e - h, a)) / (2.0 * h);
+            let fd_a = (d.rate(e, a + h) - d.rate(e, a - h)) / (2.0 * h);
+            assert!((r_e - fd_e).abs() < 1e-5 * (1.0 + fd_e.abs()), "d/de at ({e}, {a}): {r_e} vs {fd_e}");
+            assert!((r_a - fd_a).abs() < 1e-5 * (1.0 + fd_a.abs()), "d/da at ({e}, {a}): {r_a} vs {fd_a}");
+            let (end, slope) = d.advance_with_sensitivity(e, a, 0.01, 4);
+            assert_eq!(end, d.advance(e, a, 0.01, 4));
+            let fd = (d.advance(e + h, a, 0.01, 4) - d.advance(e - h, a, 0.01, 4)) / (2.0 * h);
+            assert!((slope - fd).abs() < 1e-6, "tangent at ({e}, {a}): {slope} vs {fd}");
+        }
+    }
 
     /// OpenSim's own test of the curves (`testDeGrooteFregly2016Muscle.cpp`, "Curve
     /// values"): the reference this module is held to.

@@ -20,9 +20,14 @@ impl Bound {
 
     /// Where `s` is relative to the unit box [0, 1] (an activation).
     pub fn of_unit(s: f64) -> Bound {
-        if s <= 0.0 {
+        Self::of_box(s, 0.0, 1.0)
+    }
+
+    /// Where `s` is relative to the box [`lower`, `upper`].
+    pub fn of_box(s: f64, lower: f64, upper: f64) -> Bound {
+        if s <= lower {
             Bound::Lower
-        } else if s >= 1.0 {
+        } else if s >= upper {
             Bound::Upper
         } else {
             Bound::Free

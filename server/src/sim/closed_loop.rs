@@ -9,9 +9,10 @@
 //! nothing.
 
 use super::manoeuvre::Manoeuvre;
-use super::muscle_command::MuscleCommand;
+use super::muscle_command::{HillMuscles, MuscleCommand};
 use super::params::{PlantKind, RunParams};
 use super::record::StepRecord;
+use crate::control::force_sharing::MuscleCapacity;
 use crate::control::{
     ForceSharing, ForceSharingConfig, Mpc, MpcConfig, ReflexGains, SharingSolver, TorqueSharing,
     TorqueSharingConfig,
@@ -129,7 +130,8 @@ impl<'m> Simulation<'m> {
             moves,
             torque_sharing,
             force_sharing,
-            command: MuscleCommand::new(reflex, model.muscles.fmax()),
+            command: MuscleCommand::new(reflex, model.muscles.fmax())
+                .with_hill(HillMuscles::of(&model.muscles, control_dt)),
             plant,
             table: Some(
                 ChainTable::new(params.grip_rad(), params.elbow_wrap, DEFAULT_SPACING_RAD)
@@ -247,6 +249,9 @@ impl<'m> Simulation<'m> {
         let (chain, geometry) = self.share(t)?;
         let record = self.record(t, &chain, &geometry)?;
         self.integrate(t)?;
+        if let Some(h) = &mut self.work.command.hill {
+            h.activations.advance_interval();
+        }
         self.state.step_index += 1;
         if !record.is_finite() {
             return Err(HandwheelError::numerical(t, "a signal became non-finite"));
@@ -265,10 +270,30 @@ impl<'m> Simulation<'m> {
             .map_err(|e| HandwheelError::numerical(t, format!("torque sharing: {e}")))?;
         st.tau_ref_nm = plan.tau_nm;
         let geometry = MuscleGeometry::new(&self.model.muscles, &chain.frames, cfg.params.elbow_wrap);
+        let fmax = work.command.fmax_n;
+        let capacity = match &mut work.command.hill {
+            None => MuscleCapacity::ideal(&fmax),
+            Some(h) => {
+                let lengths = geometry.lengths();
+                let speeds = geometry.lengthening_velocities(&chain.qd);
+                let mut c = MuscleCapacity {
+                    active_n: [0.0; MAX_MUSCLES],
+                    passive_n: [0.0; MAX_MUSCLES],
+                    bounds: h.activations.reachable(),
+                };
+                for i in 0..h.n {
+                    (c.active_n[i], c.passive_n[i]) = h.capacity(&fmax, i, lengths[i], speeds[i]);
+                }
+                c
+            }
+        };
         let share = work
             .force_sharing
-            .solve(&geometry, &plan.tau_nm)
+            .solve_with(&geometry, &plan.tau_nm, &capacity)
             .map_err(|e| HandwheelError::numerical(t, format!("force sharing: {e}")))?;
+        if let Some(h) = &mut work.command.hill {
+            h.activations.drive_to(&share.activations);
+        }
         work.command.forces_ref_n = share.forces_n;
         work.command.reserve_nm = share.reserve_nm;
         Ok((chain, geometry))

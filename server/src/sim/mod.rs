@@ -1,6 +1,7 @@
 //! How time advances: manoeuvres, run parameters, the closed loop, integration and the
 //! step record.
 
+pub mod activation;
 pub mod closed_loop;
 pub mod identify;
 pub mod manoeuvre;
@@ -12,6 +13,7 @@ pub mod run;
 pub mod sweep;
 
 pub use closed_loop::Simulation;
+pub use muscle_command::HillMuscles;
 pub use manoeuvre::{Manoeuvre, Scenario};
 pub use params::{ParamSpec, ParamsPatch, PlantKind, RunParams, PARAMS};
 pub use record::{StepRecord, Summary};

@@ -1,8 +1,16 @@
 //! The muscles' command over one control interval (paper Fig. 4 and 5): the reference
 //! forces and reserve torques from force sharing, the desired lengths of the MPC's pose
 //! moving at its rate, and the stretch reflex around them at every integration stage.
+//!
+//! A Hill-type muscle (the anatomical arm's) makes, at the stage's length `l` and
+//! lengthening speed `v`, `F0 (a(t) f_L f_V + f_PE) cos(alpha)` with the activation `a(t)`
+//! of [`super::activation`], plus the reflex, the total kept in `[0, its force at full
+//! activation]`; an ideal force source (the paper's) makes the reference force plus the
+//! reflex, kept in `[0, Fmax]`.
 
+use super::activation::Activations;
 use crate::control::reflex::{apply_reflex, ReflexGains};
+use crate::model::hill::{CurveParams, RigidTendonFibre};
 use crate::model::chain_table::ReducedChain;
 use crate::model::closed_chain::ChainState;
 use crate::model::muscle_geometry::{MuscleGeometry, MuscleSet};
@@ -19,6 +27,54 @@ pub struct MuscleCommand {
     /// the MPC's command, moving at the command's rate).
     pub length_des_m: [f64; MAX_MUSCLES],
     pub velocity_des_m_s: [f64; MAX_MUSCLES],
+    /// The Hill-type muscles, if the arm has them: fibres, curves and activations.
+    pub hill: Option<HillMuscles>,
+}
+
+/// The Hill-type muscles of a set and their activations over the interval.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HillMuscles {
+    /// Each muscle's fibre (every muscle of a Hill set has one).
+    pub fibres: [RigidTendonFibre; MAX_MUSCLES],
+    /// The curves' shape parameters.
+    pub curves: CurveParams,
+    /// Activations over the current interval.
+    pub activations: Activations,
+    /// How many muscles the set has.
+    pub n: usize,
+}
+
+impl HillMuscles {
+    /// The Hill muscles of `muscles`, if every muscle has a fibre; intervals of `dt` (s).
+    pub fn of(muscles: &MuscleSet, dt: f64) -> Option<Self> {
+        if muscles.is_empty() || muscles.muscles.iter().any(|m| m.fibre.is_none()) {
+            return None;
+        }
+        let mut fibres = [RigidTendonFibre {
+            optimal_length_m: 1.0,
+            tendon_slack_m: 0.0,
+            pennation_at_optimal_rad: 0.0,
+            max_velocity_per_s: 10.0,
+        }; MAX_MUSCLES];
+        for (f, m) in fibres.iter_mut().zip(&muscles.muscles) {
+            *f = m.fibre.expect("checked above");
+        }
+        Some(Self {
+            fibres,
+            curves: CurveParams::default(),
+            activations: Activations::new(Default::default(), muscles.len(), dt),
+            n: muscles.len(),
+        })
+    }
+
+    /// `(active, passive)` force of muscle `i` (N): `F0 f_L f_V cos(alpha)` and
+    /// `F0 f_PE cos(alpha)` at path length `l` and lengthening speed `v`.
+    pub fn capacity(&self, fmax_n: &[f64; MAX_MUSCLES], i: usize, l: f64, v: f64) -> (f64, f64) {
+        let f = &self.fibres[i];
+        let st = f.state(l, v);
+        let passive = f.tendon_force_n(&self.curves, fmax_n[i], 0.0, &st);
+        (f.tendon_force_n(&self.curves, fmax_n[i], 1.0, &st) - passive, passive)
+    }
 }
 
 /// Muscle forces and joint torques acting at one state.
@@ -37,7 +93,14 @@ impl MuscleCommand {
             reserve_nm: [0.0; N_JOINTS],
             length_des_m: [0.0; MAX_MUSCLES],
             velocity_des_m_s: [0.0; MAX_MUSCLES],
+            hill: None,
         }
+    }
+
+    /// The same command for Hill-type muscles (builder).
+    pub fn with_hill(mut self, hill: Option<HillMuscles>) -> Self {
+        self.hill = hill;
+        self
     }
 
     /// Final muscle forces (reference + reflex, clamped) at the muscles' lengths and
@@ -52,6 +115,16 @@ impl MuscleCommand {
         let length_des: [f64; MAX_MUSCLES] =
             std::array::from_fn(|i| self.length_des_m[i] + self.velocity_des_m_s[i] * dt);
         let mut forces_n = [0.0; MAX_MUSCLES];
+        if let Some(h) = &self.hill {
+            for i in 0..h.n {
+                let (active, passive) = h.capacity(&self.fmax_n, i, lengths_m[i], velocities_m_s[i]);
+                let reflex = self.reflex.kp_n_per_m * (lengths_m[i] - length_des[i])
+                    + self.reflex.kd_n_s_per_m * (velocities_m_s[i] - self.velocity_des_m_s[i]);
+                let a = h.activations.at(i, dt);
+                forces_n[i] = (a * active + passive + reflex).clamp(0.0, (active + passive).max(0.0));
+            }
+            return forces_n;
+        }
         apply_reflex(
             &self.reflex,
             &self.fmax_n,

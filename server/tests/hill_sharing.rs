@@ -1,0 +1,210 @@
+//! Force sharing with muscle physiology (the anatomical arm's Hill-type muscles): the
+//! activations that minimise their sum of squares while `R (a active + passive) + reserves
+//! = T`, each activation inside the box its dynamics can reach. Checked against the KKT
+//! conditions, against clarabel, and in closed loop: no reserves on the paper's cases,
+//! and never an unreachable activation.
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
+
+use handwheel::control::qp::DenseQp;
+use handwheel::control::{ActivationBox, ForceSharing, ForceSharingConfig, MuscleCapacity, SharingSolver};
+use handwheel::model::closed_chain::ChainKinematics;
+use handwheel::model::muscle_geometry::{MuscleGeometry, MAX_MUSCLES};
+use handwheel::model::Model;
+use handwheel::sim::HillMuscles;
+
+mod common;
+use common::Lcg;
+
+fn model() -> Model {
+    Model::anatomical().expect("the embedded anatomical data parse")
+}
+
+/// A random problem: the pose at a wheel angle within +-30 deg, the Hill capacity at
+/// that pose (at rest), activation boxes of random width, and torques that activations
+/// inside the boxes make (feasible) or anything up to 40 N m (mostly not).
+fn problem(m: &Model, rng: &mut Lcg, feasible: bool) -> (MuscleGeometry, MuscleCapacity, [f64; 3]) {
+    let theta = rng.range(-0.5, 0.5);
+    let k = ChainKinematics::new(m, m.wheel.grip_rad, theta, 0.0).unwrap();
+    let g = MuscleGeometry::new(&m.muscles, &k.frames, true);
+    let hill = HillMuscles::of(&m.muscles, 0.01).expect("Hill muscles");
+    let fmax = m.muscles.fmax();
+    let n = m.muscles.len();
+    let mut c = MuscleCapacity {
+        active_n: [0.0; MAX_MUSCLES],
+        passive_n: [0.0; MAX_MUSCLES],
+        bounds: ActivationBox::UNIT,
+    };
+    let mut inside = [0.0; MAX_MUSCLES];
+    for i in 0..n {
+        (c.active_n[i], c.passive_n[i]) = hill.capacity(&fmax, i, g.paths[i].length_m, 0.0);
+        let lo = rng.range(0.0, 0.4);
+        let hi = lo + rng.range(0.05, 0.6);
+        c.bounds.lower[i] = lo;
+        c.bounds.upper[i] = hi.min(1.0);
+        inside[i] = rng.range(lo, hi.min(1.0));
+    }
+    let tau = if feasible {
+        std::array::from_fn(|j| (0..n).map(|i| g.moment_arms[j][i] * (inside[i] * c.active_n[i] + c.passive_n[i])).sum())
+    } else {
+        std::array::from_fn(|_| rng.range(-40.0, 40.0))
+    };
+    (g, c, tau)
+}
+
+#[test]
+fn the_shared_activations_meet_the_kkt_conditions_inside_their_boxes() {
+    let m = model();
+    let n = m.muscles.len();
+    let mut fs = ForceSharing::new(ForceSharingConfig::from_model(&m));
+    let mut reference = ForceSharing::new(ForceSharingConfig::from_model(&m)).with_solver(SharingSolver::Clarabel);
+    let mut rng = Lcg(5);
+    let (mut worst, mut n_reserve, mut n_unconverged) = (0.0_f64, 0, 0);
+    let mut clarabel_off = 0;
+    for k in 0..200 {
+        let (g, c, tau) = problem(&m, &mut rng, k % 2 == 0);
+        let s = fs.solve_with(&g, &tau, &c).unwrap();
+        // clarabel's interior point does not always converge when the reserves carry tens
+        // of N m (scaled by 1/optimal torque, 1e4 and more); such problems are counted,
+        // and the active set's answer is still held to the KKT conditions below.
+        let r = match reference.solve_with(&g, &tau, &c) {
+            Ok(r) => Some(r),
+            Err(e) => {
+                let big = s.reserve_nm.iter().any(|v| v.abs() > 10.0);
+                assert!(big, "problem {k}: clarabel {e:?} with reserves {:?}", s.reserve_nm);
+                n_unconverged += 1;
+                None
+            }
+        };
+        let reserves = s.reserve_nm.iter().any(|v| v.abs() > 1e-6);
+        n_reserve += usize::from(reserves);
+        if k % 2 == 0 {
+            assert!(!reserves, "a feasible problem used reserves: {:?}", s.reserve_nm);
+        }
+        if reserves {
+            // The reserves are the least shortfall: an independent QP (well scaled, in
+            // forces) that minimises only |tau_res|^2 over every force the boxes allow.
+            let mut phase1 = DenseQp::new(n + 3, 3, 2 * n);
+            for row in 0..3 + 2 * n {
+                for col in 0..n + 3 {
+                    phase1.set_a(row, col, 0.0);
+                }
+            }
+            for i in 0..n {
+                phase1.set_p(i, i, 0.0);
+                phase1.set_a(3 + i, i, -1.0);
+                phase1.set_b(3 + i, -(c.bounds.lower[i] * c.active_n[i] + c.passive_n[i]));
+                phase1.set_a(3 + n + i, i, 1.0);
+                phase1.set_b(3 + n + i, c.bounds.upper[i] * c.active_n[i] + c.passive_n[i]);
+                for j in 0..3 {
+                    phase1.set_a(j, i, g.moment_arms[j][i]);
+                }
+            }
+            for j in 0..3 {
+                phase1.set_a(j, n + j, 1.0);
+                phase1.set_b(j, tau[j]);
+            }
+            let (x, _) = phase1.solve().unwrap();
+            for j in 0..3 {
+                let least = x[n + j];
+                assert!(
+                    (s.reserve_nm[j] - least).abs() < 1e-4 + 1e-4 * least.abs(),
+                    "problem {k}, reserve {j}: {} vs least {least}",
+                    s.reserve_nm[j]
+                );
+            }
+        }
+        for j in 0..3 {
+            // Primal feasibility: the muscles' forces and the reserves make the torque.
+            let made: f64 = (0..n).map(|i| g.moment_arms[j][i] * s.forces_n[i]).sum();
+            assert!((made + s.reserve_nm[j] - tau[j]).abs() < 1e-8 * (1.0 + tau[j].abs()), "joint {j}");
+        }
+        for i in 0..n {
+            let a = s.activations[i];
+            assert!(a >= c.bounds.lower[i] && a <= c.bounds.upper[i], "muscle {i} outside its box");
+            assert!((s.forces_n[i] - (a * c.active_n[i] + c.passive_n[i])).abs() < 1e-9 * (1.0 + s.forces_n[i]));
+            // Stationarity: a = clamp(A^T lambda, lo, hi), A = R diag(active).
+            let at: f64 = (0..3).map(|j| g.moment_arms[j][i] * c.active_n[i] * -s.equality_multipliers[j]).sum();
+            // (With reserves working, of the second, refining solve, for T less the reserves.)
+            let expect = at.clamp(c.bounds.lower[i], c.bounds.upper[i]);
+            assert!((a - expect).abs() < 1e-7, "muscle {i}: a {a}, clamp(A^T lambda) {expect}");
+            if let Some(r) = &r {
+                let at_r: f64 = (0..3).map(|j| g.moment_arms[j][i] * c.active_n[i] * -r.equality_multipliers[j]).sum();
+                let e_r = at_r.clamp(c.bounds.lower[i], c.bounds.upper[i]);
+                if (r.activations[i] - e_r).abs() > 1e-6 {
+                    clarabel_off += 1;
+                }
+            }
+            // With reserves working, clarabel's interior point (variables scaled by
+            // 1/optimal torque, 1e4 and more) is not accurate enough to compare: its answer
+            // then misses its own KKT conditions (counted below); the active set's is held
+            // to them above and to the least shortfall.
+            if let (Some(r), false) = (&r, reserves) {
+                worst = worst.max((a - r.activations[i]).abs());
+            }
+        }
+    }
+    println!(
+        "largest activation difference from clarabel {worst:.1e} without reserves; \
+         {n_reserve} problems with reserves, \
+         {n_unconverged} where clarabel did not converge, {clarabel_off} clarabel activations off its own KKT"
+    );
+    assert!(n_unconverged < 20, "clarabel compared on most problems");
+    assert!(n_reserve > 20, "the random set holds infeasible problems");
+    assert!(worst < 1e-4, "active set and clarabel agree: {worst:e}");
+}
+
+/// One of the paper's cases under the anatomical arm: its largest reserve share per
+/// coordinate (`summary.json`'s `reserve_share_max`).
+fn reserve_share_max(patch: handwheel::sim::ParamsPatch) -> Vec<(String, f64)> {
+    let m = model();
+    let params = handwheel::sim::RunParams::from_patch(
+        &m,
+        &handwheel::sim::ParamsPatch {
+            arm: Some(handwheel::model::ArmChoice::Anatomical),
+            ..patch
+        },
+    )
+    .unwrap();
+    let out = handwheel::sim::run(&m, &params).unwrap();
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    out.summary
+        .reserve_share_max
+        .iter()
+        .map(|(k, v)| (k.clone(), v.as_f64().unwrap()))
+        .collect()
+}
+
+#[test]
+fn the_anatomical_arm_needs_no_reserves_on_the_paper_s_cases() {
+    use handwheel::control::Criterion;
+    use handwheel::sim::{ParamsPatch, Scenario};
+    let mut cases = vec![];
+    for criterion in [Criterion::Reaction, Criterion::Torque] {
+        cases.push((
+            format!("lane change, {}", criterion.as_str()),
+            ParamsPatch {
+                criterion: Some(criterion),
+                ..Default::default()
+            },
+        ));
+    }
+    for grip_deg in handwheel::edges::report::cases::GRIPS_DEG {
+        cases.push((
+            format!("sine, grip {grip_deg}"),
+            ParamsPatch {
+                scenario: Some(Scenario::Sine),
+                grip_deg: Some(grip_deg),
+                ..Default::default()
+            },
+        ));
+    }
+    for (name, patch) in cases {
+        let shares = reserve_share_max(patch);
+        println!("{name}: {shares:?}");
+        for (coordinate, share) in shares {
+            // Hicks et al. 2015: reserves under 5 % of the net joint moment.
+            assert!(share < 0.05, "{name}: reserve share {share} about {coordinate}");
+        }
+    }
+}
