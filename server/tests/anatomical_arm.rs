@@ -61,14 +61,16 @@ fn moment_arms_are_minus_length_derivatives_wraps_on_and_off() {
     let h = 1e-6;
     let (mut checked, mut wrapped) = (0, 0);
     for wraps in [false, true] {
+        let mut set = m.muscles.clone();
+        set.site_wraps = wraps;
         for q in poses(&m) {
-            let g = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, q), wraps);
+            let g = MuscleGeometry::new(&set, &ArmFrames::new(&m.arm, q), false);
             for j in 0..3 {
                 let (mut qp, mut qm) = (q, q);
                 qp[j] += h;
                 qm[j] -= h;
-                let gp = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, qp), wraps);
-                let gm = MuscleGeometry::new(&m.muscles, &ArmFrames::new(&m.arm, qm), wraps);
+                let gp = MuscleGeometry::new(&set, &ArmFrames::new(&m.arm, qp), false);
+                let gm = MuscleGeometry::new(&set, &ArmFrames::new(&m.arm, qm), false);
                 for i in 0..m.muscles.len() {
                     let same_contact = |x: &MuscleGeometry| x.paths[i].n_points == g.paths[i].n_points;
                     if !(same_contact(&gp) && same_contact(&gm)) {

@@ -13,7 +13,7 @@
 //!
 //! the gradient of a concave, piecewise-quadratic dual. Newton's step on F with the active
 //! set of the current `lambda` (free muscles: `0 < (A^T lambda)_i < 1`) is the KKT solve of
-//! that active set, a 3 x 3 system `(A_F A_F^T + r^2 I) d = -F`; backtracking on the dual
+//! that active set, a 3 x 3 system `(A_F A_F^T + r^2 I) d = -F`; an exact line search on the dual
 //! keeps it convergent, and a full step that leaves the active set
 //! unchanged lands exactly on the solution. Warm-started from the previous frame's
 //! `lambda`, the active set is usually right at once: one or two steps.
@@ -129,35 +129,6 @@ fn kkt_step(
     Some(x)
 }
 
-/// Dual objective `lambda.T - r^2/2 |lambda|^2 - sum psi(s_i)`, `s = A^T lambda`, with
-/// `psi(s) = max over a in [lo, hi] of (s a - a^2/2)`.
-fn dual(
-    bx: &ActivationBox,
-    t: &[f64; N_JOINTS],
-    r2: f64,
-    lambda: &[f64; N_JOINTS],
-    s: &[f64; MAX_MUSCLES],
-) -> f64 {
-    let psi: f64 = s
-        .iter()
-        .enumerate()
-        .map(|(i, &s)| {
-            let (lo, hi) = (bx.lower[i], bx.upper[i]);
-            if s <= lo {
-                s * lo - 0.5 * lo * lo
-            } else if s >= hi {
-                s * hi - 0.5 * hi * hi
-            } else {
-                0.5 * s * s
-            }
-        })
-        .sum();
-    (0..N_JOINTS)
-        .map(|j| lambda[j] * t[j] - 0.5 * r2 * lambda[j] * lambda[j])
-        .sum::<f64>()
-        - psi
-}
-
 /// The gradient of the dual, `T - r^2 lambda - A clamp(A^T lambda)` (minus F), and its
 /// largest component.
 fn gradient(
@@ -175,12 +146,77 @@ fn gradient(
     (g, norm)
 }
 
+/// The `t >= 0` that maximises the dual along `lambda + t d`, where `s = A^T lambda`,
+/// `delta = A^T d`, `grad` the dual's gradient at `lambda`. The slope along the ray is
+/// `phi'(t) = grad.d - t r^2 |d|^2 - sum_i delta_i (clamp_i(s_i + t delta_i) - clamp_i(s_i))`,
+/// linear between breakpoints, its slope `-r^2 |d|^2 - sum over free muscles of delta_i^2`;
+/// the breakpoints are walked in order until `phi'` reaches zero.
+fn ray_maximiser(
+    bx: &ActivationBox,
+    s: &[f64; MAX_MUSCLES],
+    delta: &[f64; MAX_MUSCLES],
+    grad: &[f64; N_JOINTS],
+    d: &[f64; N_JOINTS],
+    r2: f64,
+) -> f64 {
+    let mut f: f64 = (0..N_JOINTS).map(|j| grad[j] * d[j]).sum();
+    let mut slope = -r2 * d.iter().map(|v| v * v).sum::<f64>();
+    // Breakpoints: (t, change of the slope).
+    let mut events = [(f64::INFINITY, 0.0); 2 * MAX_MUSCLES];
+    let mut n = 0;
+    for i in 0..MAX_MUSCLES {
+        let (lo, hi, di) = (bx.lower[i], bx.upper[i], delta[i]);
+        if di == 0.0 || lo >= hi {
+            continue;
+        }
+        let (enter, leave) = if di > 0.0 {
+            ((lo - s[i]) / di, (hi - s[i]) / di)
+        } else {
+            ((hi - s[i]) / di, (lo - s[i]) / di)
+        };
+        let d2 = di * di;
+        if enter > 0.0 {
+            events[n] = (enter, -d2);
+            n += 1;
+        } else if leave > 0.0 {
+            slope -= d2; // free from the start
+        }
+        if leave > 0.0 {
+            events[n] = (leave, d2);
+            n += 1;
+        }
+    }
+    // Insertion sort (at most 46 breakpoints; no allocation).
+    for k in 1..n {
+        let mut m = k;
+        while m > 0 && events[m - 1].0 > events[m].0 {
+            events.swap(m - 1, m);
+            m -= 1;
+        }
+    }
+    let mut t = 0.0;
+    for &(te, change) in &events[..n] {
+        let f_at = f + slope * (te - t);
+        if f_at <= 0.0 {
+            break;
+        }
+        (t, f) = (te, f_at);
+        slope += change;
+    }
+    if slope < 0.0 {
+        t - f / slope
+    } else {
+        t
+    }
+}
+
 /// Solve the problem for `A` (rows: joints) and `T`, starting from `lambda`. `None` if the
 /// iterations run out (never seen on the paper's cases; the caller falls back).
 ///
 /// Each iteration takes the KKT step of the current active set. A full step that keeps
-/// the active set is exact and ends the solve; otherwise the step is shortened until the
-/// dual objective rises (a semismooth Newton method on the dual).
+/// the active set is exact and ends the solve; otherwise the dual is maximised exactly
+/// along the step's direction (a semismooth Newton method on the dual with an exact line
+/// search).
 pub fn solve_box_dual(
     a: &[[f64; MAX_MUSCLES]; N_JOINTS],
     bx: &ActivationBox,
@@ -231,25 +267,13 @@ pub fn solve_box_dual(
             }
             return Some(done(lambda, s, iteration));
         }
-        // Backtracking on the dual objective (concave: a shorter step always gains while
-        // the slope is positive). If rounding hides every gain, jump to the full step.
-        let slope: f64 = (0..N_JOINTS).map(|j| grad[j] * d[j]).sum();
-        let h0 = dual(bx, t, r2, &lambda, &s);
-        let mut step = 1.0;
-        let (mut next, mut s_next) = (full, s_full);
-        let mut accepted = false;
-        for _ in 0..SETTINGS.max_halvings {
-            if dual(bx, t, r2, &next, &s_next) >= h0 + SETTINGS.armijo * step * slope {
-                accepted = true;
-                break;
-            }
-            step *= 0.5;
-            next = std::array::from_fn(|j| lambda[j] + step * d[j]);
-            s_next = at(a, &next);
-        }
-        if !accepted {
-            (next, s_next) = (full, s_full);
-        }
+        // The exact maximiser of the dual along d: the dual is concave and piecewise
+        // quadratic on the ray, so its slope is piecewise linear and falls at every
+        // breakpoint where a muscle enters or leaves its box ([`ray_maximiser`]).
+        let delta = at(a, &d);
+        let step = ray_maximiser(bx, &s, &delta, &grad, &d, r2);
+        let next: [f64; N_JOINTS] = std::array::from_fn(|j| lambda[j] + step * d[j]);
+        let s_next = at(a, &next);
         lambda = next;
         s = s_next;
     }

@@ -203,19 +203,16 @@ impl ForceSharing {
         }
         // What the passive forces leave to the activations.
         let tau: [f64; N_JOINTS] = std::array::from_fn(|j| {
-            tau[j] - (0..MAX_MUSCLES).map(|i| geometry.moment_arms[j][i] * capacity.passive_n[i]).sum::<f64>()
+            tau[j]
+                - (0..MAX_MUSCLES)
+                    .map(|i| geometry.moment_arms[j][i] * capacity.passive_n[i])
+                    .sum::<f64>()
         });
         if self.solver == SharingSolver::ActiveSet {
             if let Some(share) = self.solve_active_set(&tau) {
                 return Ok(share);
             }
             self.fallbacks += 1;
-            if std::env::var("HW_DEBUG").is_ok() {
-                eprintln!("ACTIVE SET FAILED tau {tau:?}");
-                for i in 0..self.config.n_muscles {
-                    eprintln!("  {i}: a {:?} box [{}, {}] act {} pas {}", (0..3).map(|j| self.a[j][i]).collect::<Vec<_>>(), self.capacity.bounds.lower[i], self.capacity.bounds.upper[i], self.capacity.active_n[i], self.capacity.passive_n[i]);
-                }
-            }
         }
         self.solve_clarabel(&tau)
     }
@@ -231,7 +228,8 @@ impl ForceSharing {
         let r2 = r_opt * r_opt;
         // Warm start from the previous solve; from zero if that start leads nowhere.
         let warm_or_cold = |t: &[f64; N_JOINTS], lambda: [f64; N_JOINTS]| {
-            solve_box_dual(&self.a, &bx, t, r2, lambda).or_else(|| solve_box_dual(&self.a, &bx, t, r2, [0.0; N_JOINTS]))
+            solve_box_dual(&self.a, &bx, t, r2, lambda)
+                .or_else(|| solve_box_dual(&self.a, &bx, t, r2, [0.0; N_JOINTS]))
         };
         let first = warm_or_cold(tau, self.lambda)?;
         self.lambda = first.lambda;
@@ -326,13 +324,22 @@ impl ForceSharing {
             });
             let next: [Bound; MAX_MUSCLES] = std::array::from_fn(|i| bx.bound(i, s[i]));
             let agrees = (0..MAX_MUSCLES).all(|i| {
-                next[i] == state[i] || (state[i] == Bound::Free && (s[i] == bx.lower[i] || s[i] == bx.upper[i]))
+                next[i] == state[i]
+                    || (state[i] == Bound::Free && (s[i] == bx.lower[i] || s[i] == bx.upper[i]))
             });
             if agrees {
                 for i in 0..MAX_MUSCLES {
                     out.activations[i] = bx.clamp(i, s[i]);
-                    out.lower[i] = if state[i] == Bound::Lower { bx.lower[i] - s[i] } else { 0.0 };
-                    out.upper[i] = if state[i] == Bound::Upper { s[i] - bx.upper[i] } else { 0.0 };
+                    out.lower[i] = if state[i] == Bound::Lower {
+                        bx.lower[i] - s[i]
+                    } else {
+                        0.0
+                    };
+                    out.upper[i] = if state[i] == Bound::Upper {
+                        s[i] - bx.upper[i]
+                    } else {
+                        0.0
+                    };
                 }
                 consistent = true;
                 break;

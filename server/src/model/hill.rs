@@ -175,7 +175,8 @@ impl ActivationDynamics {
         let switch = 1.0 / (self.activation_s * z) - z / self.deactivation_s;
         let g = (f + 0.5) / (self.activation_s * z) + (0.5 - f) * z / self.deactivation_s;
         let g_e = f_e * switch;
-        let g_a = -f_e * switch - 1.5 * (f + 0.5) / (self.activation_s * z * z) + 1.5 * (0.5 - f) / self.deactivation_s;
+        let g_a = -f_e * switch - 1.5 * (f + 0.5) / (self.activation_s * z * z)
+            + 1.5 * (0.5 - f) / self.deactivation_s;
         let d = e - a;
         (g * d, g_e * d + g, g_a * d - g)
     }
@@ -272,16 +273,32 @@ mod tests {
     fn the_activation_rate_s_partials_and_the_tangent_are_central_differences() {
         let d = ActivationDynamics::default();
         let h = 1e-7;
-        for (e, a) in [(0.9, 0.1), (0.1, 0.8), (0.5, 0.5), (0.52, 0.48), (0.0, 0.3), (1.0, 0.95)] {
+        for (e, a) in [
+            (0.9, 0.1),
+            (0.1, 0.8),
+            (0.5, 0.5),
+            (0.52, 0.48),
+            (0.0, 0.3),
+            (1.0, 0.95),
+        ] {
             let (_, r_e, r_a) = d.rate_and_partials(e, a);
             let fd_e = (d.rate(e + h, a) - d.rate(e - h, a)) / (2.0 * h);
             let fd_a = (d.rate(e, a + h) - d.rate(e, a - h)) / (2.0 * h);
-            assert!((r_e - fd_e).abs() < 1e-5 * (1.0 + fd_e.abs()), "d/de at ({e}, {a}): {r_e} vs {fd_e}");
-            assert!((r_a - fd_a).abs() < 1e-5 * (1.0 + fd_a.abs()), "d/da at ({e}, {a}): {r_a} vs {fd_a}");
+            assert!(
+                (r_e - fd_e).abs() < 1e-5 * (1.0 + fd_e.abs()),
+                "d/de at ({e}, {a}): {r_e} vs {fd_e}"
+            );
+            assert!(
+                (r_a - fd_a).abs() < 1e-5 * (1.0 + fd_a.abs()),
+                "d/da at ({e}, {a}): {r_a} vs {fd_a}"
+            );
             let (end, slope) = d.advance_with_sensitivity(e, a, 0.01, 4);
             assert_eq!(end, d.advance(e, a, 0.01, 4));
             let fd = (d.advance(e + h, a, 0.01, 4) - d.advance(e - h, a, 0.01, 4)) / (2.0 * h);
-            assert!((slope - fd).abs() < 1e-6, "tangent at ({e}, {a}): {slope} vs {fd}");
+            assert!(
+                (slope - fd).abs() < 1e-6,
+                "tangent at ({e}, {a}): {slope} vs {fd}"
+            );
         }
     }
 

@@ -108,6 +108,10 @@ pub struct MuscleSet {
     pub elbow_wrap_radius_m: f64,
     /// The wrapping surfaces of the site paths (the anatomical arm's).
     pub wraps: Vec<WrapSurface>,
+    /// Whether the site paths pass over their wrapping surfaces (true for the anatomical
+    /// arm, whose paths are defined with them; false only to compare with straight lines).
+    /// The paper arm's optional elbow wrap is the run's `elbow_wrap` instead.
+    pub site_wraps: bool,
 }
 
 impl MuscleSet {
@@ -152,6 +156,7 @@ impl MuscleSet {
             elbow_wrap_radius_m: positive("muscles.toml", "elbow_wrap.radius_mm", f.elbow_wrap.radius_mm)?
                 * 1e-3,
             wraps: Vec::new(),
+            site_wraps: false,
         })
     }
 
@@ -243,14 +248,15 @@ pub struct MuscleGeometry {
 }
 
 impl MuscleGeometry {
-    /// Geometry at `frames`; `elbow_wrap` switches the optional wrap on.
+    /// Geometry at `frames`; `elbow_wrap` switches the paper arm's optional elbow wrap on
+    /// (the anatomical arm's wraps follow [`MuscleSet::site_wraps`]).
     pub fn new(set: &MuscleSet, frames: &ArmFrames, elbow_wrap: bool) -> Self {
         let paths: [MusclePath; MAX_MUSCLES] = std::array::from_fn(|i| {
             let Some(m) = set.muscles.get(i) else {
                 return MusclePath::NONE;
             };
             if m.has_site_path() {
-                site_path(set, m, frames, elbow_wrap)
+                site_path(set, m, frames, set.site_wraps)
             } else if elbow_wrap && m.wraps_elbow {
                 wrapped_path(m, frames, set.elbow_wrap_radius_m)
             } else {

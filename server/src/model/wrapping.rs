@@ -4,18 +4,21 @@
 //! `WrapCylinder` with an optional quadrant).
 //!
 //! Everything is in the surface's own frame: centre at the origin, a cylinder's axis
-//! along z. The path is a straight segment when that clears the surface (and keeps to
-//! the allowed side, if one is given). Otherwise it runs straight from `a` to a tangent
-//! point, along the surface, and straight from a second tangent point to `b`:
+//! along z. The path is a straight segment when that clears the surface, as MuJoCo's
+//! spatial tendons wrap (MyoArm's paths are made for that rule). Otherwise it runs
+//! straight from `a` to a tangent point, along the surface, and straight from a second
+//! tangent point to `b`:
 //!
 //! - sphere: on the great circle in the plane of `a`, `b` and the centre,
 //!   `l = sqrt(|a|^2 - r^2) + r phi + sqrt(|b|^2 - r^2)`;
 //! - cylinder: in the cross-section, the same with `a`, `b` projected, and the helix
 //!   unrolled: `l = sqrt(l_xy^2 + (b_z - a_z)^2)`.
 //!
-//! With a side, the path wraps over that side when the straight segment passes the
-//! cylinder on the other one; when neither way round keeps to the side, it stays
-//! straight if that clears the cylinder (else it takes the shorter way round).
+//! With a side (MuJoCo's side site), a segment that cuts the cylinder goes round on that
+//! side; when neither way round keeps to it, the shorter way. A straight segment that
+//! clears the cylinder stays straight on either side, so the length is continuous where
+//! a wrap begins (OpenSim's quadrants would instead wrap a clear segment on the wrong
+//! side, a jump in length).
 //!
 //! The length is the shortest over the surface, so by the envelope theorem its gradient
 //! with respect to an end point is the unit vector from the path's neighbouring point (a
@@ -160,16 +163,12 @@ pub fn wrap(surface: &Surface, a: Vec3, b: Vec3) -> Wrapped {
             let (a2, b2) = ([a.x, a.y], [b.x, b.y]);
             let flat = |p: Vec3| Vec3::new(p.x, p.y, 0.0);
             let c = closest_to_origin(flat(a), flat(b));
-            let on_side = side.is_none_or(|s| c[s.axis] * s.sign >= 0.0);
             let inside = a2[0].hypot(a2[1]) <= r || b2[0].hypot(b2[1]) <= r;
-            if (c.norm() >= r && on_side) || inside {
+            if c.norm() >= r || inside {
                 return straight(a, b);
             }
-            let clear = c.norm() >= r;
-            // Neither way round keeps to the side: the straight segment if it clears the
-            // surface, else the shorter way (the side cannot be kept).
-            let Some((l2, t_in, t_out)) =
-                best_way(a2, b2, r, side).or_else(|| if clear { None } else { best_way(a2, b2, r, None) })
+            // The way round on the side, if one is given and keeps to it; else the shorter.
+            let Some((l2, t_in, t_out)) = best_way(a2, b2, r, side).or_else(|| best_way(a2, b2, r, None))
             else {
                 return straight(a, b);
             };
@@ -263,8 +262,9 @@ mod tests {
                 }
             }
         }
+        // A random segment cuts a surface less often than it passes it: about one in six.
         assert!(
-            wrapped > 300,
+            wrapped > 200,
             "{wrapped} of 1600 paths wrapped: the test must exercise wrapping"
         );
     }

@@ -51,10 +51,6 @@ pub struct ActiveSetSettings {
     pub gradient_tol: f64,
     /// Steps of iterative refinement on the final active set.
     pub refinement_steps: usize,
-    /// Halvings of the step in the backtracking line search.
-    pub max_halvings: usize,
-    /// Armijo's sufficient-increase factor of the line search (dimensionless).
-    pub armijo: f64,
 }
 
 /// The 3-variable box QP of torque sharing (`control/box_qp.rs`).
@@ -124,8 +120,6 @@ impl SolverSettings {
             max_iterations: 100,
             gradient_tol: 1e-14,
             refinement_steps: 3,
-            max_halvings: 30,
-            armijo: 1e-4,
         },
         box_qp: BoxQpSettings { kkt_tol: 1e-12 },
         force_sharing: ForceSharingSettings {

@@ -12,6 +12,9 @@
 //! the integrator's stages (linear in between). The first interval starts from the
 //! activation the target asks (the driver already holds the wheel at t = 0).
 
+// Index loops mirror the per-muscle arrays (target, path, excitation).
+#![allow(clippy::needless_range_loop)]
+
 use crate::control::ActivationBox;
 use crate::model::hill::ActivationDynamics;
 use crate::model::MAX_MUSCLES;
@@ -113,7 +116,9 @@ impl Activations {
         let (mut e_lo, mut e_hi) = (0.0, 1.0);
         let mut e = target.clamp(0.0, 1.0);
         for _ in 0..MAX_ITERATIONS {
-            let (a, slope) = self.dynamics.advance_with_sensitivity(e, a0, self.dt, N_NODES * STEPS_PER_NODE);
+            let (a, slope) = self
+                .dynamics
+                .advance_with_sensitivity(e, a0, self.dt, N_NODES * STEPS_PER_NODE);
             let f = a - target;
             if f.abs() <= TOLERANCE {
                 return e;

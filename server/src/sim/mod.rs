@@ -13,8 +13,8 @@ pub mod run;
 pub mod sweep;
 
 pub use closed_loop::Simulation;
-pub use muscle_command::HillMuscles;
 pub use manoeuvre::{Manoeuvre, Scenario};
+pub use muscle_command::HillMuscles;
 pub use params::{ParamSpec, ParamsPatch, PlantKind, RunParams, PARAMS};
 pub use record::{StepRecord, Summary};
 pub use run::{run, run_with_solver, RunOutput};

@@ -10,9 +10,9 @@
 
 use super::activation::Activations;
 use crate::control::reflex::{apply_reflex, ReflexGains};
-use crate::model::hill::{CurveParams, RigidTendonFibre};
 use crate::model::chain_table::ReducedChain;
 use crate::model::closed_chain::ChainState;
+use crate::model::hill::{CurveParams, RigidTendonFibre};
 use crate::model::muscle_geometry::{MuscleGeometry, MuscleSet};
 use crate::model::{MAX_MUSCLES, N_JOINTS};
 
@@ -73,7 +73,10 @@ impl HillMuscles {
         let f = &self.fibres[i];
         let st = f.state(l, v);
         let passive = f.tendon_force_n(&self.curves, fmax_n[i], 0.0, &st);
-        (f.tendon_force_n(&self.curves, fmax_n[i], 1.0, &st) - passive, passive)
+        (
+            f.tendon_force_n(&self.curves, fmax_n[i], 1.0, &st) - passive,
+            passive,
+        )
     }
 }
 

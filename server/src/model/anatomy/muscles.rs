@@ -151,8 +151,9 @@ pub(crate) fn muscle_set(file: &MoblFile) -> Result<MuscleSet, HandwheelError> {
     }
     Ok(MuscleSet {
         muscles,
-        elbow_wrap_default: true,
+        elbow_wrap_default: false,
         elbow_wrap_radius_m: 0.0,
         wraps,
+        site_wraps: true,
     })
 }
