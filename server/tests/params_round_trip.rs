@@ -26,6 +26,8 @@ fn other_value(spec: &ParamSpec, default: &Value) -> Value {
             let d = default.as_f64().unwrap();
             let v = if spec.name == "duration_s" {
                 0.3
+            } else if spec.name == "reflex_delay_ms" {
+                30.0 // a delay is 0 or at least the control interval (10 ms)
             } else if d == 0.0 {
                 r.min + 0.01 * (r.max - r.min)
             } else if d * 1.5 <= r.max {

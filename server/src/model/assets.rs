@@ -122,6 +122,8 @@ pub struct ForceSharingFile {
 pub struct ReflexFile {
     pub kp_n_per_mm: f64,
     pub kd_n_s_per_mm: f64,
+    pub delay_s_paper: f64,
+    pub delay_s_anatomical: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -1,4 +1,4 @@
-//! Hill-type muscle curves and activation dynamics, as OpenSim's
+//! Hill-type muscle curves, as OpenSim's
 //! `DeGrooteFregly2016Muscle` defines them (De Groote et al. 2016, Ann Biomed Eng
 //! 44:2922, supplement; constants from opensim-core `DeGrooteFregly2016Muscle.h`, which
 //! takes the active curve's from simtk.org/projects/optcntrlmuscle): the building blocks
@@ -15,9 +15,8 @@
 //! - force-velocity: `f_V(v~) = d1 ln(d2 v~ + d3 + sqrt((d2 v~ + d3)^2 + 1)) + d4`;
 //! - tendon force-length: `f_T(l~T) = c1 exp(kT (l~T - c2)) - c3`, with
 //!   `kT = ln((1 + c3)/c1) / (1 + strain_at_one - c2)`;
-//! - activation dynamics, first order with an activation and a deactivation time constant:
-//!   `da/dt = [(f + 1/2)/(tau_a z) + (1/2 - f) z / tau_d] (e - a)`, `z = 1/2 + 3/2 a`,
-//!   `f = 1/2 tanh(b (e - a))`.
+//!
+//! Activation dynamics is [`super::activation`].
 //!
 //! The fibre force along the tendon is `F0 (a f_L f_V + f_PE) cos(alpha)`; a rigid tendon
 //! gives the fibre's length and velocity from the path's ([`RigidTendonFibre`]).
@@ -135,88 +134,6 @@ pub fn velocity_at_force_velocity(f: f64) -> f64 {
     (((f - D[3]) / D[0]).sinh() - D[2]) / D[1]
 }
 
-/// First-order activation dynamics (De Groote et al. 2016, Eq. 1-2).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ActivationDynamics {
-    /// Activation time constant (s); OpenSim's default 0.015.
-    pub activation_s: f64,
-    /// Deactivation time constant (s); OpenSim's default 0.060.
-    pub deactivation_s: f64,
-    /// Smoothing `b` of the switch between the two (OpenSim's default 0.1; OpenSim
-    /// recommends 10 "to achieve activation and deactivation speeds closer to the intended
-    /// time constants", and so does this default).
-    pub smoothing: f64,
-}
-
-impl Default for ActivationDynamics {
-    fn default() -> Self {
-        Self {
-            activation_s: 0.015,
-            deactivation_s: 0.060,
-            smoothing: 10.0,
-        }
-    }
-}
-
-impl ActivationDynamics {
-    /// `da/dt` at excitation `e` and activation `a`.
-    pub fn rate(&self, e: f64, a: f64) -> f64 {
-        let z = 0.5 + 1.5 * a;
-        let f = 0.5 * (self.smoothing * (e - a)).tanh();
-        ((f + 0.5) / (self.activation_s * z) + (0.5 - f) * z / self.deactivation_s) * (e - a)
-    }
-
-    /// `(da/dt, d(da/dt)/de, d(da/dt)/da)` at excitation `e` and activation `a`.
-    pub fn rate_and_partials(&self, e: f64, a: f64) -> (f64, f64, f64) {
-        let z = 0.5 + 1.5 * a;
-        let th = (self.smoothing * (e - a)).tanh();
-        let f = 0.5 * th;
-        let f_e = 0.5 * self.smoothing * (1.0 - th * th);
-        let switch = 1.0 / (self.activation_s * z) - z / self.deactivation_s;
-        let g = (f + 0.5) / (self.activation_s * z) + (0.5 - f) * z / self.deactivation_s;
-        let g_e = f_e * switch;
-        let g_a = -f_e * switch - 1.5 * (f + 0.5) / (self.activation_s * z * z)
-            + 1.5 * (0.5 - f) / self.deactivation_s;
-        let d = e - a;
-        (g * d, g_e * d + g, g_a * d - g)
-    }
-
-    /// [`Self::advance`] and the end activation's derivative with respect to `e` (the
-    /// tangent of the same RK4 steps).
-    pub fn advance_with_sensitivity(&self, e: f64, a: f64, dt: f64, steps: usize) -> (f64, f64) {
-        let h = dt / steps.max(1) as f64;
-        let (mut a, mut s) = (a, 0.0);
-        for _ in 0..steps.max(1) {
-            let (k1, e1, a1) = self.rate_and_partials(e, a);
-            let d1 = e1 + a1 * s;
-            let (k2, e2, a2) = self.rate_and_partials(e, a + 0.5 * h * k1);
-            let d2 = e2 + a2 * (s + 0.5 * h * d1);
-            let (k3, e3, a3) = self.rate_and_partials(e, a + 0.5 * h * k2);
-            let d3 = e3 + a3 * (s + 0.5 * h * d2);
-            let (k4, e4, a4) = self.rate_and_partials(e, a + h * k3);
-            let d4 = e4 + a4 * (s + h * d3);
-            a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-            s += h / 6.0 * (d1 + 2.0 * d2 + 2.0 * d3 + d4);
-        }
-        (a, s)
-    }
-
-    /// The activation after `dt` (s) of constant excitation `e` from `a` (RK4 in
-    /// `steps` steps).
-    pub fn advance(&self, e: f64, a: f64, dt: f64, steps: usize) -> f64 {
-        let h = dt / steps.max(1) as f64;
-        let mut a = a;
-        for _ in 0..steps.max(1) {
-            let k1 = self.rate(e, a);
-            let k2 = self.rate(e, a + 0.5 * h * k1);
-            let k3 = self.rate(e, a + 0.5 * h * k2);
-            let k4 = self.rate(e, a + h * k3);
-            a += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-        }
-        a
-    }
-}
-
 /// A fibre behind a rigid tendon: its length, pennation and velocity follow from the
 /// musculotendon path's (OpenSim's constant-thickness pennation: the fibre's width
 /// `l_opt sin(alpha_opt)` is the same at every length).
@@ -270,41 +187,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_activation_rate_s_partials_and_the_tangent_are_central_differences() {
-        let d = ActivationDynamics::default();
-        let h = 1e-7;
-        for (e, a) in [
-            (0.9, 0.1),
-            (0.1, 0.8),
-            (0.5, 0.5),
-            (0.52, 0.48),
-            (0.0, 0.3),
-            (1.0, 0.95),
-        ] {
-            let (_, r_e, r_a) = d.rate_and_partials(e, a);
-            let fd_e = (d.rate(e + h, a) - d.rate(e - h, a)) / (2.0 * h);
-            let fd_a = (d.rate(e, a + h) - d.rate(e, a - h)) / (2.0 * h);
-            assert!(
-                (r_e - fd_e).abs() < 1e-5 * (1.0 + fd_e.abs()),
-                "d/de at ({e}, {a}): {r_e} vs {fd_e}"
-            );
-            assert!(
-                (r_a - fd_a).abs() < 1e-5 * (1.0 + fd_a.abs()),
-                "d/da at ({e}, {a}): {r_a} vs {fd_a}"
-            );
-            let (end, slope) = d.advance_with_sensitivity(e, a, 0.01, 4);
-            assert_eq!(end, d.advance(e, a, 0.01, 4));
-            let fd = (d.advance(e + h, a, 0.01, 4) - d.advance(e - h, a, 0.01, 4)) / (2.0 * h);
-            assert!(
-                (slope - fd).abs() < 1e-6,
-                "tangent at ({e}, {a}): {slope} vs {fd}"
-            );
-        }
-    }
-
-    /// OpenSim's own test of the curves (`testDeGrooteFregly2016Muscle.cpp`, "Curve
-    /// values"): the reference this module is held to.
-    #[test]
     fn the_curves_take_opensim_s_tested_values() {
         let c = CurveParams::default();
         assert!(
@@ -349,39 +231,6 @@ mod tests {
         assert!(c.passive_force_length(MIN_NORM_FIBRE_LENGTH).abs() < 1e-15);
         assert!((c.passive_force_length(1.6) - 1.0).abs() < 1e-12);
         assert!((c.tendon_force_length(1.049) - 1.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn a_step_of_excitation_rises_and_decays_with_the_stated_time_constants() {
-        let d = ActivationDynamics::default();
-        // At the ends of a full step the switch is all one way (tanh(10) = 1 - 4e-9): from
-        // rest, da/dt = 1 / (tau_a (0.5 + 1.5 a)) = 2 / tau_a; from full activation,
-        // da/dt = -(0.5 + 1.5 a) / tau_d = -2 / tau_d.
-        let up = d.rate(1.0, 0.0);
-        let down = d.rate(0.0, 1.0);
-        assert!((up - 2.0 / d.activation_s).abs() < 1e-6 * up, "{up}");
-        assert!(
-            (down + 2.0 / d.deactivation_s).abs() < 1e-6 * down.abs(),
-            "{down}"
-        );
-        // Integrated, the first 1 % of a step follows the initial rate: t = 0.01 / rate.
-        let a = d.advance(1.0, 0.0, 0.01 / up, 100);
-        assert!((a - 0.01).abs() < 2e-4, "{a}");
-        // A full step: activation is quicker than deactivation, and neither overshoots.
-        let rise_90 = (1..2000)
-            .find(|k| d.advance(1.0, 0.0, *k as f64 * 1e-4, 4 * k) >= 0.9)
-            .unwrap();
-        let fall_90 = (1..5000)
-            .find(|k| d.advance(0.0, 1.0, *k as f64 * 1e-4, 4 * k) <= 0.1)
-            .unwrap();
-        println!(
-            "0 -> 90 % in {:.1} ms, 100 -> 10 % in {:.1} ms",
-            rise_90 as f64 * 0.1,
-            fall_90 as f64 * 0.1
-        );
-        assert!(rise_90 < fall_90);
-        assert!(d.advance(1.0, 0.0, 1.0, 4000) <= 1.0 + 1e-12);
-        assert!(d.advance(0.0, 1.0, 1.0, 4000) >= -1e-12);
     }
 
     #[test]

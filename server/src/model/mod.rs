@@ -9,11 +9,14 @@
 //! - [`chain_table`]: the reduced chain tabulated over the wheel angle (the fast path);
 //! - [`bicycle`]: the linear single-track model (Appendix B, corrected);
 //! - [`fiala_tyre`]: the Fiala tyre of the high-fidelity car;
-//! - [`hill`]: Hill-type muscle curves and activation dynamics (DeGrooteFregly2016);
+//! - [`hill`]: Hill-type muscle curves (DeGrooteFregly2016);
+//! - [`activation`]: first-order activation dynamics, integrated exactly;
+//! - [`anatomy`]: the anatomical arm (MoBL-ARMS skeleton, MyoArm paths, posture);
 //! - [`plant`]: what the wheel steers (the interface, and the `internal` plant);
 //! - [`strength`]: the maximal isometric moment about each coordinate, each way;
 //! - [`wrapping`]: shortest paths over a sphere or a cylinder, with their gradients.
 
+pub mod activation;
 pub mod anatomy;
 pub mod arm;
 pub mod arm_dynamics;

@@ -13,6 +13,7 @@ use super::muscle_command::{HillMuscles, MuscleCommand};
 use super::params::{PlantKind, RunParams};
 use super::record::StepRecord;
 use crate::control::force_sharing::MuscleCapacity;
+use crate::control::reflex::ReflexHistory;
 use crate::control::{
     ForceSharing, ForceSharingConfig, Mpc, MpcConfig, ReflexGains, SharingSolver, TorqueSharing,
     TorqueSharingConfig,
@@ -80,6 +81,18 @@ impl<'m> Simulation<'m> {
         params.validate()?;
         let c = &model.control;
         let control_dt = c.timing.control_interval_s;
+        let delay = params.reflex_delay_s();
+        if delay > 0.0 && !(control_dt..=ReflexHistory::max_delay_s(control_dt)).contains(&delay) {
+            return Err(HandwheelError::invalid(
+                "reflex_delay_ms",
+                format!(
+                    "must be 0 or in [{:.0}, {:.0}] ms (at least the control interval), got {:.1}",
+                    control_dt * 1e3,
+                    ReflexHistory::max_delay_s(control_dt) * 1e3,
+                    delay * 1e3
+                ),
+            ));
+        }
         let reflex = ReflexGains {
             kp_n_per_m: params.kp_n_per_m(),
             kd_n_s_per_m: params.kd_n_s_per_m(),
@@ -130,8 +143,14 @@ impl<'m> Simulation<'m> {
             moves,
             torque_sharing,
             force_sharing,
-            command: MuscleCommand::new(reflex, model.muscles.fmax())
-                .with_hill(HillMuscles::of(&model.muscles, control_dt)),
+            command: MuscleCommand::new(
+                reflex,
+                params.reflex_scaling,
+                ReflexHistory::new(control_dt, params.reflex_delay_s()),
+                model.muscles.fmax(),
+                model.muscles.len(),
+            )
+            .with_hill(HillMuscles::of(&model.muscles, control_dt)),
             plant,
             table: Some(
                 ChainTable::new(params.grip_rad(), params.elbow_wrap, DEFAULT_SPACING_RAD)
@@ -293,6 +312,11 @@ impl<'m> Simulation<'m> {
             .map_err(|e| HandwheelError::numerical(t, format!("force sharing: {e}")))?;
         if let Some(h) = &mut work.command.hill {
             h.activations.drive_to(&share.activations);
+        }
+        if work.command.history.delay_s() > 0.0 {
+            let lengths = geometry.lengths();
+            let speeds = geometry.lengthening_velocities(&chain.qd);
+            work.command.measure(&lengths, &speeds);
         }
         work.command.forces_ref_n = share.forces_n;
         work.command.reserve_nm = share.reserve_nm;

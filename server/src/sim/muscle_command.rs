@@ -9,7 +9,7 @@
 //! reflex, kept in `[0, Fmax]`.
 
 use super::activation::Activations;
-use crate::control::reflex::{apply_reflex, ReflexGains};
+use crate::control::reflex::{per_muscle_gains, reflex_force, ReflexGains, ReflexHistory, ReflexScaling};
 use crate::model::chain_table::ReducedChain;
 use crate::model::closed_chain::ChainState;
 use crate::model::hill::{CurveParams, RigidTendonFibre};
@@ -19,6 +19,11 @@ use crate::model::{MAX_MUSCLES, N_JOINTS};
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MuscleCommand {
     pub reflex: ReflexGains,
+    /// Each muscle's reflex stiffness (N/m) and damping (N s/m).
+    pub kp_n_per_m: [f64; MAX_MUSCLES],
+    pub kd_n_s_per_m: [f64; MAX_MUSCLES],
+    /// The errors the delayed reflex acts on (delay 0: the errors of the moment).
+    pub history: ReflexHistory,
     pub fmax_n: [f64; MAX_MUSCLES],
     /// Reference muscle forces and reserve torques of the interval (Eq. 6-8).
     pub forces_ref_n: [f64; MAX_MUSCLES],
@@ -88,9 +93,21 @@ pub struct Drive {
 }
 
 impl MuscleCommand {
-    pub fn new(reflex: ReflexGains, fmax_n: [f64; MAX_MUSCLES]) -> Self {
+    /// The command of muscles of maximal forces `fmax_n` (`n` of them), the reflex's gains
+    /// scaled by `scaling`, its errors `history` (its delay) behind.
+    pub fn new(
+        reflex: ReflexGains,
+        scaling: ReflexScaling,
+        history: ReflexHistory,
+        fmax_n: [f64; MAX_MUSCLES],
+        n: usize,
+    ) -> Self {
+        let (kp_n_per_m, kd_n_s_per_m) = per_muscle_gains(&reflex, scaling, &fmax_n, n);
         Self {
             reflex,
+            kp_n_per_m,
+            kd_n_s_per_m,
+            history,
             fmax_n,
             forces_ref_n: [0.0; MAX_MUSCLES],
             reserve_nm: [0.0; N_JOINTS],
@@ -118,27 +135,36 @@ impl MuscleCommand {
         let length_des: [f64; MAX_MUSCLES] =
             std::array::from_fn(|i| self.length_des_m[i] + self.velocity_des_m_s[i] * dt);
         let mut forces_n = [0.0; MAX_MUSCLES];
-        if let Some(h) = &self.hill {
-            for i in 0..h.n {
-                let (active, passive) = h.capacity(&self.fmax_n, i, lengths_m[i], velocities_m_s[i]);
-                let reflex = self.reflex.kp_n_per_m * (lengths_m[i] - length_des[i])
-                    + self.reflex.kd_n_s_per_m * (velocities_m_s[i] - self.velocity_des_m_s[i]);
-                let a = h.activations.at(i, dt);
-                forces_n[i] = (a * active + passive + reflex).clamp(0.0, (active + passive).max(0.0));
-            }
-            return forces_n;
+        let delayed = self.history.delay_s() > 0.0;
+        for i in 0..MAX_MUSCLES {
+            let (e, edot) = if delayed {
+                self.history.delayed(i, dt)
+            } else {
+                (
+                    lengths_m[i] - length_des[i],
+                    velocities_m_s[i] - self.velocity_des_m_s[i],
+                )
+            };
+            let reflex = reflex_force(self.kp_n_per_m[i], self.kd_n_s_per_m[i], e, edot);
+            forces_n[i] = match &self.hill {
+                None => (self.forces_ref_n[i] + reflex).clamp(0.0, self.fmax_n[i]),
+                Some(h) if i < h.n => {
+                    let (active, passive) = h.capacity(&self.fmax_n, i, lengths_m[i], velocities_m_s[i]);
+                    let a = h.activations.at(i, dt);
+                    (a * active + passive + reflex).clamp(0.0, (active + passive).max(0.0))
+                }
+                Some(_) => 0.0,
+            };
         }
-        apply_reflex(
-            &self.reflex,
-            &self.fmax_n,
-            &self.forces_ref_n,
-            lengths_m,
-            &length_des,
-            velocities_m_s,
-            &self.velocity_des_m_s,
-            &mut forces_n,
-        );
         forces_n
+    }
+
+    /// Keep the errors of the interval's start (lengths and lengthening speeds of the
+    /// muscles then) for the delayed reflex.
+    pub fn measure(&mut self, lengths_m: &[f64; MAX_MUSCLES], velocities_m_s: &[f64; MAX_MUSCLES]) {
+        let e = std::array::from_fn(|i| lengths_m[i] - self.length_des_m[i]);
+        let edot = std::array::from_fn(|i| velocities_m_s[i] - self.velocity_des_m_s[i]);
+        self.history.push(&e, &edot);
     }
 
     /// Forces and joint torques (muscles + reserves) at the full model's `chain` and its

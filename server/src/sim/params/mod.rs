@@ -118,7 +118,11 @@ impl RunParams {
 
     /// Defaults with `patch` applied and everything validated. A scenario given without
     /// a speed or duration takes that scenario's own.
+    /// The defaults are those of the patch's arm (its model's files: the reflex delay
+    /// differs between the arms).
     pub fn from_patch(model: &Model, patch: &ParamsPatch) -> Result<Self, HandwheelError> {
+        let arm = patch.arm.unwrap_or(Self::defaults(model).arm);
+        let model = model.for_arm(arm)?;
         let mut p = Self::defaults(model);
         if patch.scenario == Some(Scenario::Sine) {
             p.speed_m_s = model.manoeuvres.sine.speed_m_s;
@@ -175,6 +179,11 @@ impl RunParams {
     /// The reflex damping (N s/m).
     pub fn kd_n_s_per_m(&self) -> f64 {
         self.kd * 1e3
+    }
+
+    /// The reflex delay (s).
+    pub fn reflex_delay_s(&self) -> f64 {
+        self.reflex_delay_ms * 1e-3
     }
 }
 

@@ -11,6 +11,7 @@ use super::cli_help;
 use super::define::define_params;
 use super::value::ParamValue;
 use super::{ParamSpec, PlantKind, Range};
+use crate::control::reflex::ReflexScaling;
 use crate::control::Criterion;
 use crate::model::{ArmChoice, Model};
 use crate::sim::manoeuvre::Scenario;
@@ -103,6 +104,22 @@ define_params! {
         range: 0.0, 100.0,
         about: "Stretch-reflex damping per muscle (Table 3)",
         default: |m| m.control.reflex.kd_n_s_per_mm,
+    },
+    reflex_delay_ms: f64 {
+        flag: "reflex-delay-ms",
+        unit: "ms",
+        range: 0.0, 200.0,
+        about: "Stretch-reflex delay: 0 (the paper's) or at least the control interval; default 0 for the paper arm, 25 ms for the anatomical arm",
+        default: |m| 1e3 * match m.arm_choice() {
+            ArmChoice::Paper => m.control.reflex.delay_s_paper,
+            ArmChoice::Anatomical => m.control.reflex.delay_s_anatomical,
+        },
+    },
+    reflex_scaling: ReflexScaling {
+        flag: "reflex-scaling",
+        unit: "",
+        about: "Reflex gains: the same for every muscle (absolute, Table 3) or in proportion to each muscle's F0, with the same mean (f0)",
+        default: |m| ReflexScaling::Absolute,
     },
     mpc_apply_moves: usize {
         flag: "mpc-apply-moves",
