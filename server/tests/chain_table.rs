@@ -16,12 +16,19 @@ fn model() -> Model {
 
 #[test]
 fn the_reduced_equation_is_the_full_one() {
-    let m = model();
+    // Both arms: the anatomical one's bias has a term linear in thetadot (joint damping).
     let mut rng = Lcg(7);
     let mut worst = 0.0f64;
-    for wrap in [false, true] {
+    for (m, wrap) in [
+        (model(), false),
+        (model(), true),
+        (Model::anatomical().unwrap(), false),
+    ] {
+        let n = m.muscles.len();
         for _ in 0..200 {
-            let grip = rng.range(30.0, 150.0).to_radians();
+            let grip = rng
+                .range(30.0, if n > PAPER_MUSCLES { 90.0 } else { 150.0 })
+                .to_radians();
             let theta = rng.range(-0.6, 0.6);
             let theta_dot = rng.range(-3.0, 3.0);
             let Some(r) = ReducedChain::from_model(&m, grip, theta, wrap) else {
@@ -29,13 +36,8 @@ fn the_reduced_equation_is_the_full_one() {
             };
             let chain = ChainState::new(&m, grip, theta, theta_dot).unwrap();
             let geometry = MuscleGeometry::new(&m.muscles, &chain.frames, wrap);
-            let forces: [f64; MAX_MUSCLES] = std::array::from_fn(|i| {
-                if i < PAPER_MUSCLES {
-                    rng.range(0.0, 300.0)
-                } else {
-                    0.0
-                }
-            });
+            let forces: [f64; MAX_MUSCLES] =
+                std::array::from_fn(|i| if i < n { rng.range(0.0, 300.0) } else { 0.0 });
             let reserve: [f64; N_JOINTS] = std::array::from_fn(|_| rng.range(-5.0, 5.0));
             let steer = rng.range(-3.0, 3.0);
             let muscle_tau = geometry.joint_torques(&forces);
@@ -46,7 +48,7 @@ fn the_reduced_equation_is_the_full_one() {
             worst = worst.max((full - reduced).abs() / scale);
             let v_full = geometry.lengthening_velocities(&chain.qd);
             let v_reduced = r.lengthening_velocities(theta_dot);
-            for i in 0..PAPER_MUSCLES {
+            for i in 0..n {
                 assert!(
                     (v_full[i] - v_reduced[i]).abs() < 1e-12,
                     "muscle {i}: {} vs {}",

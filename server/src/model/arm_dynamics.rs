@@ -115,6 +115,14 @@ pub fn mass_matrix(arm: &ArmModel, frames: &ArmFrames) -> Mat3 {
     m
 }
 
+/// The arm's passive joint moments (N m, chain order) at `q`, `qd`: the anatomical arm's
+/// range-of-motion limits and joint damping ([`super::anatomy::passive`]); none for the
+/// paper's arm.
+pub fn passive_moments(arm: &ArmModel, q: &[f64; N_JOINTS], qd: &[f64; N_JOINTS]) -> [f64; N_JOINTS] {
+    arm.anatomy()
+        .map_or([0.0; N_JOINTS], |a| a.passive.moments(q, qd))
+}
+
 /// The wrist centre's acceleration at joint accelerations `qdd` (torso frame, m/s^2).
 pub fn wrist_acceleration(
     arm: &ArmModel,

@@ -6,14 +6,16 @@
 //! theta alone, times a known power of thetadot ([`super::closed_chain`]):
 //!
 //! `m_eff(theta) thetadd = sum_i m_i(theta) f_i + G(theta).tau_reserve
-//!                        - (b_0(theta) + b_2(theta) thetadot^2) + T_ext`,
+//!                        - (b_0(theta) + b_1(theta) thetadot + b_2(theta) thetadot^2) + T_ext`,
 //!
 //! with `m_i = G.R_i` muscle i's moment arm about the wheel axis (the virtual work of its
 //! force on the wheel), its lengthening velocity `ldot_i = -m_i thetadot` (Table 1's
 //! geometry), its length `l_i(theta)`, and the bias split in its two parts: `b_0` gravity
-//! (arm and hand), `b_2` the velocity terms, which are exactly quadratic in thetadot.
+//! (arm and hand) and the passive joint moments' stiffness, `b_1` their damping (the
+//! anatomical arm's; zero for the paper's), `b_2` the velocity terms, which are exactly
+//! quadratic in thetadot.
 //!
-//! The table holds these 34 functions on a uniform grid of wheel angles and interpolates
+//! The table holds these functions (4 + 3 + 2 per muscle) on a uniform grid of wheel angles and interpolates
 //! them with 4-point (cubic) Lagrange polynomials. Grid nodes are computed from the full
 //! model ([`ChainState`], [`MuscleGeometry`]) the first time a run needs them, into storage
 //! allocated once, so a run pays only for the angles it visits. Where a node cannot be
@@ -36,8 +38,9 @@ pub const SPAN_RAD: f64 = 2.0 * std::f64::consts::PI;
 
 const M_EFF: usize = 0;
 const BIAS_0: usize = 1;
-const BIAS_2: usize = 2;
-const G: usize = 3;
+const BIAS_1: usize = 2;
+const BIAS_2: usize = 3;
+const G: usize = 4;
 const LENGTH: usize = G + N_JOINTS;
 const WHEEL_ARM: usize = LENGTH + MAX_MUSCLES;
 const N_FIELDS: usize = WHEEL_ARM + MAX_MUSCLES;
@@ -59,6 +62,8 @@ pub struct ReducedChain {
     pub m_eff_kg_m2: f64,
     /// The bias torque without velocity, and its coefficient of thetadot^2 (N m, N m s^2).
     pub bias_0_nm: f64,
+    /// Coefficient b_1 of thetadot in the bias torque: the joints' damping (N m s).
+    pub bias_1_nm_s: f64,
     /// Coefficient b_2 of thetadot^2 in the bias torque (N m s^2).
     pub bias_2_nm_s2: f64,
     /// dq/dtheta.
@@ -88,10 +93,22 @@ impl ReducedChain {
         let moving = ChainState::with_column(model, column_kg_m2, grip_rad, theta, 1.0).ok()?;
         let still = ChainState::with_column(model, column_kg_m2, grip_rad, theta, 0.0).ok()?;
         let geometry = MuscleGeometry::new(&model.muscles, &still.frames, elbow_wrap);
+        // b(1) = b0 + b1 + b2 and b(-1) = b0 - b1 + b2; without damping (the paper arm),
+        // b1 = 0 and b(1) alone gives b2.
+        let (bias_1_nm_s, bias_2_nm_s2) = if model.arm.anatomy().is_some() {
+            let back = ChainState::with_column(model, column_kg_m2, grip_rad, theta, -1.0).ok()?;
+            (
+                0.5 * (moving.bias_nm - back.bias_nm),
+                0.5 * (moving.bias_nm + back.bias_nm) - still.bias_nm,
+            )
+        } else {
+            (0.0, moving.bias_nm - still.bias_nm)
+        };
         Some(Self {
             m_eff_kg_m2: still.m_eff,
             bias_0_nm: still.bias_nm,
-            bias_2_nm_s2: moving.bias_nm - still.bias_nm,
+            bias_1_nm_s,
+            bias_2_nm_s2,
             g: still.g,
             lengths_m: geometry.lengths(),
             wheel_moment_arms_m: std::array::from_fn(|i| {
@@ -106,6 +123,7 @@ impl ReducedChain {
         let mut v = [0.0; N_FIELDS];
         v[M_EFF] = self.m_eff_kg_m2;
         v[BIAS_0] = self.bias_0_nm;
+        v[BIAS_1] = self.bias_1_nm_s;
         v[BIAS_2] = self.bias_2_nm_s2;
         v[G..G + N_JOINTS].copy_from_slice(self.g.as_slice());
         v[LENGTH..LENGTH + MAX_MUSCLES].copy_from_slice(&self.lengths_m);
@@ -117,6 +135,7 @@ impl ReducedChain {
         Self {
             m_eff_kg_m2: v[M_EFF],
             bias_0_nm: v[BIAS_0],
+            bias_1_nm_s: v[BIAS_1],
             bias_2_nm_s2: v[BIAS_2],
             g: Vec3::new(v[G], v[G + 1], v[G + 2]),
             lengths_m: std::array::from_fn(|i| v[LENGTH + i]),
@@ -138,7 +157,7 @@ impl ReducedChain {
             .map(|i| self.wheel_moment_arms_m[i] * forces_n[i])
             .sum();
         let reserves = self.g.dot(&Vec3::from(*reserve_nm));
-        let bias = self.bias_0_nm + self.bias_2_nm_s2 * theta_dot * theta_dot;
+        let bias = self.bias_0_nm + self.bias_1_nm_s * theta_dot + self.bias_2_nm_s2 * theta_dot * theta_dot;
         (muscles + reserves - bias + external_torque_nm) / self.m_eff_kg_m2
     }
 

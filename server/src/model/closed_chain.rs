@@ -15,7 +15,9 @@
 //!
 //! and the wrist reaction follows from the arm's equation, `F = J^-T (M qdd + b - tau)`.
 
-use super::arm_dynamics::{inverse_dynamics, kinetic_energy, potential_energy, wrist_acceleration};
+use super::arm_dynamics::{
+    inverse_dynamics, kinetic_energy, passive_moments, potential_energy, wrist_acceleration,
+};
 use super::kinematics::{inverse_kinematics, ArmFrames, IkFailure};
 use super::wheel::GripPoint;
 use super::{Model, N_JOINTS};
@@ -44,7 +46,8 @@ pub struct ChainState {
     pub jacobian: Mat3,
     /// Inverse of the wrist Jacobian (rad/m).
     pub jacobian_inv: Mat3,
-    /// M H thetadot^2 + b(q, qd): the arm's inverse dynamics at thetadd = 0.
+    /// M H thetadot^2 + b(q, qd) - tau_passive(q, qd): the arm's inverse dynamics at
+    /// thetadd = 0, less its passive joint moments (the anatomical arm's).
     pub c0: Vec3,
     /// M G.
     pub m_g: Vec3,
@@ -148,7 +151,9 @@ impl ChainState {
         let wrist_bias = wrist_acceleration(arm, &frames, &g_arr, &[0.0; N_JOINTS]);
         let h = jacobian_inv * (grip.curvature - wrist_bias);
         let qdd_v: [f64; N_JOINTS] = (h * (theta_dot * theta_dot)).into();
-        let c0 = Vec3::from(inverse_dynamics(arm, &frames, &qd, &qdd_v, &Vec3::zeros(), true));
+        // The passive joint moments act like gravity: on the arm, as functions of its state.
+        let passive = Vec3::from(passive_moments(arm, &frames.q, &qd));
+        let c0 = Vec3::from(inverse_dynamics(arm, &frames, &qd, &qdd_v, &Vec3::zeros(), true)) - passive;
         // M G in one Newton-Euler pass (at rest, no gravity, qdd = G), not M then M G.
         let m_g = Vec3::from(inverse_dynamics(
             arm,

@@ -17,6 +17,21 @@ const TEXT: &str = include_str!("../../../../assets/model/anatomical/mobl_arms.t
 pub(crate) struct MoblFile {
     pub body: Vec<BodyData>,
     pub muscle: Vec<MuscleData>,
+    #[serde(default)]
+    pub coordinate_limit_force: Vec<LimitForceData>,
+}
+
+/// A `CoordinateLimitForce` as the .osim states it (degrees).
+#[derive(Debug, Clone, Deserialize)]
+pub(crate) struct LimitForceData {
+    pub name: String,
+    pub coordinate: String,
+    pub upper_stiffness_nm_per_deg: f64,
+    pub upper_limit_deg: f64,
+    pub lower_stiffness_nm_per_deg: f64,
+    pub lower_limit_deg: f64,
+    pub damping_nm_per_deg_per_s: f64,
+    pub transition_deg: f64,
 }
 
 #[derive(Debug, Clone, Deserialize)]

@@ -19,6 +19,7 @@ pub(crate) mod chain;
 pub(crate) mod data;
 mod ik;
 pub(crate) mod muscles;
+pub mod passive;
 pub mod posture;
 
 use std::collections::HashMap;
@@ -57,6 +58,8 @@ pub struct Anatomy {
     pub ranges_rad: [[f64; 2]; N_JOINTS],
     /// The fixed coordinates.
     pub fixed: FixedCoordinates,
+    /// The passive joint moments and range-of-motion limits.
+    pub passive: passive::PassiveJoints,
     /// Hand mass (the .osim's hand and proximal row), riding on the rim (kg).
     pub hand_mass_kg: f64,
     /// The hand's inertia about the wheel axis, taken as its Izz (kg m^2).
@@ -188,6 +191,7 @@ impl Anatomy {
                 range(COORDINATES[2])?,
             ],
             fixed,
+            passive: passive::PassiveJoints::from_file(file)?,
             hand_mass_kg: hand.mass_kg + body("proximal_row")?.mass_kg,
             hand_inertia_kg_m2: hand.inertia_kg_m2[2],
         })
