@@ -1,6 +1,7 @@
 //! The whole closed loop: 10 s of the default lane change, both criteria on the internal
-//! plant and the default (reaction) on the high-fidelity car; and one coupled step of car
-//! and wheel at the loop's integration step.
+//! plant and the default (reaction) on the high-fidelity car, with the paper's arm and
+//! with the anatomical arm; and one coupled step of car and wheel at the loop's
+//! integration step.
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use handwheel::model::car::vehicle_plant::VehiclePlant;
@@ -12,20 +13,26 @@ fn benches(c: &mut Criterion) {
     let m = Model::paper().unwrap();
     let mut group = c.benchmark_group("closed_loop_10s_lane_change");
     group.sample_size(10);
-    for (plant, criterion) in [
-        ("internal", "reaction"),
-        ("internal", "torque"),
-        ("vehicle", "reaction"),
+    for (arm, plant, criterion) in [
+        ("paper", "internal", "reaction"),
+        ("paper", "internal", "torque"),
+        ("paper", "vehicle", "reaction"),
+        ("anatomical", "vehicle", "reaction"),
     ] {
         let patch = ParamsPatch {
+            arm: Some(arm.parse().unwrap()),
             plant: Some(plant.parse().unwrap()),
             criterion: Some(criterion.parse().unwrap()),
             ..Default::default()
         };
         let p = RunParams::from_patch(&m, &patch).unwrap();
-        group.bench_function(format!("{plant}_{criterion}"), |b| {
-            b.iter(|| run(&m, &p).unwrap())
-        });
+        // The paper arm's cases keep their names of before the anatomical arm.
+        let name = if arm == "paper" {
+            format!("{plant}_{criterion}")
+        } else {
+            format!("{arm}_{plant}_{criterion}")
+        };
+        group.bench_function(name, |b| b.iter(|| run(&m, &p).unwrap()));
     }
     group.finish();
     // One coupled step of car and wheel (the loop's step), the wheel held by a spring.

@@ -190,3 +190,59 @@ fn the_girdle_rhythm_gives_the_posterior_deltoid_its_abduction_moment_arm() {
     assert!((with - 0.0179).abs() < 1.5e-3, "with the rhythm: {with}");
     assert!(without.abs() < 1.5e-3, "without: {without}");
 }
+
+#[test]
+fn parameters_saved_before_the_anatomical_arm_read_as_the_paper_arm_s_run() {
+    // A recording's or a summary's params written before `arm`, `reflex_delay_ms` and
+    // `reflex_scaling` existed: the readers take them as a patch, and what is missing takes
+    // the default, the paper arm with no reflex delay, as the run was.
+    use handwheel::sim::{ParamsPatch, RunParams};
+    let paper = Model::paper().unwrap();
+    let mut old = serde_json::to_value(RunParams::defaults(&paper)).unwrap();
+    for new in ["arm", "reflex_delay_ms", "reflex_scaling"] {
+        old.as_object_mut().unwrap().remove(new);
+    }
+    let read = RunParams::from_patch(&paper, &ParamsPatch::from_json(&old).unwrap()).unwrap();
+    assert_eq!(read, RunParams::defaults(&paper));
+    assert_eq!(read.arm, handwheel::model::ArmChoice::Paper);
+    assert_eq!(read.reflex_delay_ms, 0.0);
+}
+
+#[test]
+fn an_anatomical_recording_reads_back_with_its_own_signals() {
+    let dir = std::env::temp_dir().join(format!("handwheel-anatomical-rrd-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_handwheel"))
+        .args([
+            "run",
+            "--arm",
+            "anatomical",
+            "--duration",
+            "0.3",
+            "--rrd",
+            "--out",
+        ])
+        .arg(&dir)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Read with the server's model (the paper arm's): the recording names its arm.
+    let run =
+        handwheel::edges::recording::read_recording(&dir.join("run.rrd"), &Model::paper().unwrap()).unwrap();
+    let names = handwheel::edges::protocol::signal_names(&model());
+    assert_eq!(run.params.arm, handwheel::model::ArmChoice::Anatomical);
+    assert_eq!(run.rows.len(), 30);
+    assert!(run.rows.iter().all(|r| r.len() == names.len()));
+    assert!(names.iter().any(|n| n == "q_elv_angle") && names.iter().any(|n| n == "f_DELT1"));
+    // The CSV the run wrote holds the same signals as the recording, row for row.
+    let csv = std::fs::read_to_string(dir.join("timeseries.csv")).unwrap();
+    let first: Vec<f64> = csv
+        .lines()
+        .nth(1)
+        .unwrap()
+        .split(',')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert_eq!(first[..], run.rows[0][..first.len()]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

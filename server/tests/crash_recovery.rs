@@ -336,8 +336,7 @@ fn a_partial_recording_without_frames_is_removed_and_one_with_frames_is_finished
         "{done:?}"
     );
     assert_eq!(files(&dir), ["half.rrd"]);
-    let names = protocol::signal_names(&model);
-    let recovered = read_recording(&dir.join("half.rrd"), &names).unwrap();
+    let recovered = read_recording(&dir.join("half.rrd"), &model).unwrap();
     assert_eq!(recovered.rows.len(), 100);
     assert!(recovered.summary.unwrap().interrupted);
     // Exactly the run's first second.

@@ -214,7 +214,7 @@ proptest! {
         let path = dir.join(format!("case-{n}-{}.rrd", flips.len()));
         std::fs::write(&path, &bytes).unwrap();
         let names = handwheel::edges::protocol::signal_names(model());
-        let read = read_recording(&path, &names);
+        let read = read_recording(&path, model());
         let _ = std::fs::remove_file(&path);
         match read {
             // What it read is well formed: every row has every signal.
@@ -228,10 +228,9 @@ proptest! {
 fn the_intact_recording_reads_whole_and_a_cut_one_reads_up_to_its_last_whole_chunk() {
     let bytes = recording_bytes();
     let dir = std::env::temp_dir().join(format!("handwheel-parsers-rrd-{}", std::process::id()));
-    let names = handwheel::edges::protocol::signal_names(model());
     let whole = dir.join("whole.rrd");
     std::fs::write(&whole, bytes).unwrap();
-    let run = read_recording(&whole, &names).unwrap();
+    let run = read_recording(&whole, model()).unwrap();
     assert_eq!(run.rows.len(), 30);
     assert!(run.summary.is_some());
     // Cut anywhere: the strict reader refuses it, naming the byte; the partial reader
@@ -239,9 +238,9 @@ fn the_intact_recording_reads_whole_and_a_cut_one_reads_up_to_its_last_whole_chu
     for cut in [bytes.len() - 1, bytes.len() * 3 / 4, bytes.len() / 2, 100] {
         let path = dir.join(format!("cut-{cut}.rrd"));
         std::fs::write(&path, &bytes[..cut]).unwrap();
-        let e = read_recording(&path, &names).unwrap_err();
+        let e = read_recording(&path, model()).unwrap_err();
         assert!(e.to_string().contains("corrupt or cut short"), "{e}");
-        if let Ok(partial) = handwheel::edges::recording::read_partial(&path, &names) {
+        if let Ok(partial) = handwheel::edges::recording::read_partial(&path, model()) {
             assert!(partial.rows.len() <= 30);
             assert_eq!(partial.rows[..], run.rows[..partial.rows.len()]);
         }

@@ -96,8 +96,7 @@ async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
     }
 
     // The recording, read back with the rerun crates, holds the CSV's numbers exactly.
-    let names = protocol::signal_names(&server.model);
-    let rec = read_recording(&server.dir.join(&recording), &names).unwrap();
+    let rec = read_recording(&server.dir.join(&recording), &server.model).unwrap();
     assert_eq!(rec.params, p);
     assert_eq!(rec.rows.len(), lib.records.len());
     for (row, r) in rec.rows.iter().zip(&lib.records) {
@@ -161,11 +160,7 @@ async fn stop_mid_run_leaves_a_readable_shorter_recording() {
             e => panic!("{e:?}"),
         }
     };
-    let rec = read_recording(
-        &server.dir.join(&recording),
-        &protocol::signal_names(&server.model),
-    )
-    .unwrap();
+    let rec = read_recording(&server.dir.join(&recording), &server.model).unwrap();
     assert!(rec.rows.len() >= 20 && rec.rows.len() < 1000);
     assert!(rec.summary.is_some());
     // No temporary file is left.

@@ -22,6 +22,7 @@ use rerun::external::re_log_types::BlueprintActivationCommand;
 
 use super::protocol::{rim_basis, Frame, Meta};
 use super::recording_columns::FrameColumns;
+use crate::model::Model;
 use crate::sim::RunParams;
 use crate::HandwheelError;
 
@@ -325,32 +326,34 @@ pub struct RecordedRun {
     pub rows: Vec<Vec<f64>>,
 }
 
-/// Read a recording back with the rerun crates (re_log_encoding's decoder, chunks).
-pub fn read_recording(path: &Path, signal_names: &[String]) -> Result<RecordedRun, HandwheelError> {
-    read(path, signal_names, false)
+/// Read a recording back with the rerun crates (re_log_encoding's decoder, chunks). The
+/// rows hold the signals of the recording's own arm ([`protocol::signal_names`] of
+/// `model.for_arm(params.arm)`); a recording made before the arms were two (no `arm` among
+/// its parameters) is the paper arm's, and any parameter it lacks takes its default.
+pub fn read_recording(path: &Path, model: &Model) -> Result<RecordedRun, HandwheelError> {
+    read(path, model, false)
 }
 
 /// Read what a crashed run left: every message up to the first one that does not decode
 /// (the one being written when the process died), and the rows every signal has.
-pub fn read_partial(path: &Path, signal_names: &[String]) -> Result<RecordedRun, HandwheelError> {
-    read(path, signal_names, true)
+pub fn read_partial(path: &Path, model: &Model) -> Result<RecordedRun, HandwheelError> {
+    read(path, model, true)
 }
 
-fn read(path: &Path, signal_names: &[String], partial: bool) -> Result<RecordedRun, HandwheelError> {
+fn read(path: &Path, model: &Model, partial: bool) -> Result<RecordedRun, HandwheelError> {
     // The decoder (arrow) panics on some corrupt files instead of answering an error: such
     // a file is refused like any other that does not decode.
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        decode(path, signal_names, partial)
-    }))
-    .unwrap_or_else(|_| {
-        Err(HandwheelError::Io(format!(
-            "{}: the recording is corrupt (it does not decode)",
-            path.display()
-        )))
-    })
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| decode(path, model, partial))).unwrap_or_else(
+        |_| {
+            Err(HandwheelError::Io(format!(
+                "{}: the recording is corrupt (it does not decode)",
+                path.display()
+            )))
+        },
+    )
 }
 
-fn decode(path: &Path, signal_names: &[String], partial: bool) -> Result<RecordedRun, HandwheelError> {
+fn decode(path: &Path, model: &Model, partial: bool) -> Result<RecordedRun, HandwheelError> {
     use rerun::log::{Chunk, LogMsg};
     let io = |e: std::io::Error| HandwheelError::Io(format!("{}: {e}", path.display()));
     let size = std::fs::metadata(path).map_err(io)?.len();
@@ -369,7 +372,7 @@ fn decode(path: &Path, signal_names: &[String], partial: bool) -> Result<Recorde
         )));
     }
     let reader: &[u8] = &bytes[..framing.len];
-    let mut series: Vec<Vec<(i64, f64)>> = vec![Vec::new(); signal_names.len()];
+    let mut by_name: std::collections::HashMap<String, Vec<(i64, f64)>> = std::collections::HashMap::new();
     let mut params: Option<RunParams> = None;
     let mut summary: Option<crate::sim::Summary> = None;
     let timeline = rerun::TimelineName::from_static_str(TIMELINE);
@@ -401,7 +404,12 @@ fn decode(path: &Path, signal_names: &[String], partial: bool) -> Result<Recorde
                             HandwheelError::Io(format!("{}: {entity}: {e}", path.display()))
                         };
                         if entity == "meta/params" {
-                            params = Some(serde_json::from_str(t.as_str()).map_err(bad)?);
+                            let value: serde_json::Value = serde_json::from_str(t.as_str()).map_err(bad)?;
+                            let wrong = |e: HandwheelError| {
+                                HandwheelError::Io(format!("{}: {entity}: {e}", path.display()))
+                            };
+                            let patch = crate::sim::ParamsPatch::from_json(&value).map_err(wrong)?;
+                            params = Some(RunParams::from_patch(model, &patch).map_err(wrong)?);
                         } else {
                             summary = Some(serde_json::from_str(t.as_str()).map_err(bad)?);
                         }
@@ -413,9 +421,7 @@ fn decode(path: &Path, signal_names: &[String], partial: bool) -> Result<Recorde
         let Some(name) = entity.strip_prefix("signals/") else {
             continue;
         };
-        let Some(col) = signal_names.iter().position(|n| n == name) else {
-            continue;
-        };
+        let column = by_name.entry(name.to_string()).or_default();
         for descr in chunk.component_descriptors() {
             if !descr.component.as_str().ends_with("scalars") {
                 continue;
@@ -423,13 +429,18 @@ fn decode(path: &Path, signal_names: &[String], partial: bool) -> Result<Recorde
             let times = chunk.iter_component_indices(timeline, descr.component);
             for ((time, _), values) in times.zip(chunk.iter_slices::<f64>(descr.component)) {
                 if let Some(v) = values.first() {
-                    series[col].push((time.as_i64(), *v));
+                    column.push((time.as_i64(), *v));
                 }
             }
         }
     }
     let params = params
         .ok_or_else(|| HandwheelError::Io(format!("{}: no meta/params in the recording", path.display())))?;
+    let arm_model = model.for_arm(params.arm)?;
+    let mut series: Vec<Vec<(i64, f64)>> = super::protocol::signal_names(arm_model)
+        .iter()
+        .map(|n| by_name.remove(n).unwrap_or_default())
+        .collect();
     for s in series.iter_mut() {
         s.sort_by_key(|(t, _)| *t);
     }
@@ -485,8 +496,7 @@ pub fn recover_partial(model: &crate::model::Model, tmp: &Path) -> Recovery {
         let _ = std::fs::remove_file(tmp);
         Recovery::Removed { reason }
     };
-    let names = protocol::signal_names(model);
-    let run = match read_partial(tmp, &names) {
+    let run = match read_partial(tmp, model) {
         Ok(r) => r,
         Err(e) => return remove(e.to_string()),
     };
@@ -495,6 +505,10 @@ pub fn recover_partial(model: &crate::model::Model, tmp: &Path) -> Recovery {
     };
     summary.interrupted = true;
     summary.steps = run.rows.len();
+    let Ok(model) = model.for_arm(run.params.arm) else {
+        return remove("the recording's arm has no model".into());
+    };
+    let names = protocol::signal_names(model);
     let dir = tmp.parent().unwrap_or(Path::new("."));
     let t_col = names.iter().position(|n| n == "t").unwrap_or(0);
     let t_s = run.rows.last().map_or(0.0, |r| r[t_col]);

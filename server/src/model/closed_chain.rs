@@ -18,7 +18,7 @@
 use super::arm_dynamics::{
     inverse_dynamics, kinetic_energy, passive_moments, potential_energy, wrist_acceleration,
 };
-use super::kinematics::{inverse_kinematics, ArmFrames, IkFailure};
+use super::kinematics::{inverse_kinematics_near, ArmFrames, IkFailure};
 use super::wheel::GripPoint;
 use super::{Model, N_JOINTS};
 use crate::math::{Mat3, Vec3};
@@ -101,8 +101,20 @@ impl ChainKinematics {
     /// The kinematics at wheel angle `theta` (rad) and rate `theta_dot` (rad/s), grip angle
     /// `grip_rad`.
     pub fn new(model: &Model, grip_rad: f64, theta: f64, theta_dot: f64) -> Result<Self, ChainFailure> {
+        Self::near(model, grip_rad, theta, theta_dot, None)
+    }
+
+    /// [`Self::new`], the inverse kinematics starting from `guess` (a nearby pose).
+    pub fn near(
+        model: &Model,
+        grip_rad: f64,
+        theta: f64,
+        theta_dot: f64,
+        guess: Option<[f64; N_JOINTS]>,
+    ) -> Result<Self, ChainFailure> {
         let grip = model.wheel.grip_point(grip_rad, theta);
-        let q = inverse_kinematics(&model.arm, grip.position).map_err(ChainFailure::Unreachable)?;
+        let q =
+            inverse_kinematics_near(&model.arm, grip.position, guess).map_err(ChainFailure::Unreachable)?;
         let frames = ArmFrames::new(&model.arm, q);
         let jacobian = frames.wrist_jacobian();
         // |det J| = L1 L2 rho sin(elbow) in m^3: below 1e-9 the arm is as good as straight.
@@ -137,6 +149,18 @@ impl ChainState {
         theta: f64,
         theta_dot: f64,
     ) -> Result<Self, ChainFailure> {
+        Self::with_column_near(model, column_kg_m2, grip_rad, theta, theta_dot, None)
+    }
+
+    /// [`Self::with_column`], the inverse kinematics starting from `guess` (a nearby pose).
+    pub fn with_column_near(
+        model: &Model,
+        column_kg_m2: f64,
+        grip_rad: f64,
+        theta: f64,
+        theta_dot: f64,
+        guess: Option<[f64; N_JOINTS]>,
+    ) -> Result<Self, ChainFailure> {
         let arm = &model.arm;
         let wheel = &model.wheel;
         let ChainKinematics {
@@ -146,7 +170,7 @@ impl ChainState {
             jacobian_inv,
             g,
             qd,
-        } = ChainKinematics::new(model, grip_rad, theta, theta_dot)?;
+        } = ChainKinematics::near(model, grip_rad, theta, theta_dot, guess)?;
         let g_arr: [f64; N_JOINTS] = g.into();
         let wrist_bias = wrist_acceleration(arm, &frames, &g_arr, &[0.0; N_JOINTS]);
         let h = jacobian_inv * (grip.curvature - wrist_bias);

@@ -174,11 +174,15 @@ impl RigidTendonFibre {
         }
     }
 
-    /// The force along the tendon (N) at activation `a`, for a muscle of maximal
-    /// isometric force `f0_n`: `F0 (a f_L f_V + f_PE) cos(alpha)`.
-    pub fn tendon_force_n(&self, curves: &CurveParams, f0_n: f64, a: f64, s: &FibreState) -> f64 {
-        let active = a * active_force_length(s.norm_length) * force_velocity(s.norm_velocity);
-        f0_n * (active + curves.passive_force_length(s.norm_length)) * s.cos_pennation
+    /// For a muscle of maximal isometric force `f0_n`: the force along the tendon at full
+    /// activation less the passive force, and the passive force (N): `F0 f_L f_V cos(alpha)` and `F0 f_PE cos(alpha)`, each curve
+    /// evaluated once. The force at activation `a` is `a active + passive`.
+    pub fn active_and_passive_n(&self, curves: &CurveParams, f0_n: f64, s: &FibreState) -> (f64, f64) {
+        let scale = f0_n * s.cos_pennation;
+        (
+            scale * active_force_length(s.norm_length) * force_velocity(s.norm_velocity),
+            scale * curves.passive_force_length(s.norm_length),
+        )
     }
 }
 
@@ -249,7 +253,8 @@ mod tests {
         // Isometric at the optimum, fully active: F0 cos(alpha) plus the passive share.
         let c = CurveParams::default();
         let s0 = f.state(0.2 + along, 0.0);
-        let force = f.tendon_force_n(&c, 1000.0, 1.0, &s0);
+        let (active, passive) = f.active_and_passive_n(&c, 1000.0, &s0);
+        let force = active + passive;
         let expected = 1000.0 * (1.0 + c.passive_force_length(1.0)) * 0.3f64.cos();
         assert!((force - expected).abs() < 1e-9, "{force} vs {expected}");
     }

@@ -283,8 +283,21 @@ impl std::fmt::Display for IkFailure {
 /// shoulder-wrist line onto `p`. Branch: `elbow` in [0, pi] (flexion, the elbow below the
 /// shoulder-wrist line) and the arm in front (`shoulder_z` in (-pi/2, pi/2] for p_x > 0).
 pub fn inverse_kinematics(arm: &ArmModel, p: Vec3) -> Result<[f64; N_JOINTS], IkFailure> {
+    inverse_kinematics_near(arm, p, None)
+}
+
+/// [`inverse_kinematics`], the anatomical arm's Newton iteration starting from `guess`
+/// when one is given (the paper arm's closed form needs none).
+pub fn inverse_kinematics_near(
+    arm: &ArmModel,
+    p: Vec3,
+    guess: Option<[f64; N_JOINTS]>,
+) -> Result<[f64; N_JOINTS], IkFailure> {
     if let Some(a) = arm.anatomy() {
-        return super::anatomy::inverse_kinematics(a, p);
+        return match guess {
+            Some(g) => super::anatomy::inverse_kinematics_near(a, p, g),
+            None => super::anatomy::inverse_kinematics(a, p),
+        };
     }
     let l1 = arm.upper_length_m();
     let l2 = arm.forearm_length_m();

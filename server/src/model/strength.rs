@@ -46,9 +46,7 @@ impl Strength {
                 None => active[i] = m.fmax_n,
                 Some(fibre) => {
                     let st = fibre.state(geometry.paths[i].length_m, 0.0);
-                    active[i] = fibre.tendon_force_n(&curves, m.fmax_n, 1.0, &st)
-                        - fibre.tendon_force_n(&curves, m.fmax_n, 0.0, &st);
-                    passive[i] = fibre.tendon_force_n(&curves, m.fmax_n, 0.0, &st);
+                    (active[i], passive[i]) = fibre.active_and_passive_n(&curves, m.fmax_n, &st);
                 }
             }
         }

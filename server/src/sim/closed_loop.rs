@@ -60,6 +60,8 @@ struct LoopState {
     tau_ref_nm: [f64; N_JOINTS],
     /// The next of the MPC's moves to apply.
     next_move: usize,
+    /// The pose of the last full chain (the inverse kinematics' start for the next).
+    last_q: Option<[f64; N_JOINTS]>,
 }
 
 /// The controllers, solvers, plant and buffers, built once.
@@ -137,6 +139,7 @@ impl<'m> Simulation<'m> {
             theta_des_rate: 0.0,
             tau_ref_nm: [0.0; N_JOINTS],
             next_move: moves.len(),
+            last_q: None,
         };
         let work = Workspace {
             mpc,
@@ -282,7 +285,8 @@ impl<'m> Simulation<'m> {
     /// command. Returns the chain and the muscles' geometry at the interval's start.
     fn share(&mut self, t: f64) -> Result<(ChainState, MuscleGeometry), HandwheelError> {
         let (cfg, st, work) = (&self.config, &mut self.state, &mut self.work);
-        let chain = full_chain(self.model, cfg, t, st.theta, st.theta_dot)?;
+        let chain = full_chain(self.model, cfg, t, st.theta, st.theta_dot, st.last_q)?;
+        st.last_q = Some(chain.q);
         let plan = work
             .torque_sharing
             .solve(&chain, st.theta_des, st.theta_des_rate)
@@ -457,9 +461,17 @@ fn full_chain(
     t: f64,
     theta: f64,
     theta_dot: f64,
+    guess: Option<[f64; N_JOINTS]>,
 ) -> Result<ChainState, HandwheelError> {
-    ChainState::with_column(model, config.column_kg_m2, config.grip_rad, theta, theta_dot)
-        .map_err(|e| chain_error(t, theta, config.params.grip_deg, e))
+    ChainState::with_column_near(
+        model,
+        config.column_kg_m2,
+        config.grip_rad,
+        theta,
+        theta_dot,
+        guess,
+    )
+    .map_err(|e| chain_error(t, theta, config.params.grip_deg, e))
 }
 
 fn chain_error(t: f64, theta: f64, grip_deg: f64, e: ChainFailure) -> HandwheelError {
@@ -497,7 +509,7 @@ impl Stage<'_> {
                 .command
                 .theta_ddot_reduced(&r, theta_dot, dt, steer_torque_nm));
         }
-        let chain = full_chain(self.model, self.config, t, theta, theta_dot)?;
+        let chain = full_chain(self.model, self.config, t, theta, theta_dot, None)?;
         Ok(self.command.theta_ddot_full(
             &self.model.muscles,
             self.config.params.elbow_wrap,

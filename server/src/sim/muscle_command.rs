@@ -76,12 +76,7 @@ impl HillMuscles {
     /// `F0 f_PE cos(alpha)` at path length `l` and lengthening speed `v`.
     pub fn capacity(&self, fmax_n: &[f64; MAX_MUSCLES], i: usize, l: f64, v: f64) -> (f64, f64) {
         let f = &self.fibres[i];
-        let st = f.state(l, v);
-        let passive = f.tendon_force_n(&self.curves, fmax_n[i], 0.0, &st);
-        (
-            f.tendon_force_n(&self.curves, fmax_n[i], 1.0, &st) - passive,
-            passive,
-        )
+        f.active_and_passive_n(&self.curves, fmax_n[i], &f.state(l, v))
     }
 }
 

@@ -221,10 +221,9 @@ pub async fn download_recording(State(state): State<Arc<AppState>>, Path(name): 
     if csv.is_some() {
         let worker = state.clone();
         let built = tokio::task::spawn_blocking(move || {
-            let model = &worker.model;
-            let names = crate::edges::protocol::signal_names(model);
-            crate::edges::recording::read_recording(&path, &names)
-                .map(|run| crate::edges::csv::rows_to_csv(model, &run.rows))
+            let run = crate::edges::recording::read_recording(&path, &worker.model)?;
+            let model = worker.model.for_arm(run.params.arm)?;
+            Ok::<_, HandwheelError>(crate::edges::csv::rows_to_csv(model, &run.rows))
         })
         .await;
         return match built {

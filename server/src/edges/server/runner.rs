@@ -176,13 +176,12 @@ pub fn replay(
     stop: &AtomicBool,
     mut sink: impl FnMut(ServerMessage) -> bool,
 ) -> Result<(), HandwheelError> {
-    let model = &state.model;
-    let names = protocol::signal_names(model);
     // A recording that does not decode (corrupt, cut short, or removed by the retention
     // since the request named it) is the `recording` field's fault.
-    let recorded =
-        read_recording(path, &names).map_err(|e| HandwheelError::invalid("recording", e.to_string()))?;
+    let recorded = read_recording(path, &state.model)
+        .map_err(|e| HandwheelError::invalid("recording", e.to_string()))?;
     let params = recorded.params;
+    let model = state.model.for_arm(params.arm)?;
     let mut listening = sink(ServerMessage::Meta(Box::new(protocol::meta(
         model,
         &params,

@@ -51,6 +51,19 @@ fn newton(a: &Anatomy, p: &Vec3, start: [f64; N_JOINTS]) -> Option<[f64; N_JOINT
     None
 }
 
+/// [`inverse_kinematics`] starting from `guess` (a nearby pose, such as the previous
+/// step's), and from the workspace's postures if Newton does not converge from it.
+pub fn inverse_kinematics_near(
+    a: &Anatomy,
+    p: Vec3,
+    guess: [f64; N_JOINTS],
+) -> Result<[f64; N_JOINTS], IkFailure> {
+    match newton(a, &p, guess) {
+        Some(q) if in_range(a, &q) => Ok(q),
+        _ => inverse_kinematics(a, p),
+    }
+}
+
 /// The coordinates (rad, chain order) that put the wrist centre at `p` (torso frame).
 pub fn inverse_kinematics(a: &Anatomy, p: Vec3) -> Result<[f64; N_JOINTS], IkFailure> {
     for start in STARTS_DEG {

@@ -31,7 +31,7 @@ use crate::model::kinematics::{ArmFrames, Body, Pose, N_BODIES};
 use crate::model::N_JOINTS;
 use crate::HandwheelError;
 
-pub use ik::inverse_kinematics;
+pub use ik::{inverse_kinematics, inverse_kinematics_near};
 
 /// The free coordinates, chain order (MoBL-ARMS's names).
 pub const COORDINATES: [&str; N_JOINTS] = ["elv_angle", "shoulder_elv", "elbow_flexion"];
