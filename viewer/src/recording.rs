@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use handwheel::edges::protocol::{frame_from_signals, meta, signal_names};
+use handwheel::edges::protocol::{frame_from_signals, meta};
 use handwheel::edges::recording::read_recording;
 use handwheel::model::Model;
 
@@ -19,20 +19,23 @@ pub fn load(path: &Path) -> Result<(SceneMeta, Vec<SceneFrame>), ViewerError> {
             format!("{}: no such file (a .rrd written by handwheel)", path.display()),
         ));
     }
-    let model = Model::paper().map_err(|e| ViewerError::Io(format!("the paper's model: {e}")))?;
-    let names = signal_names(&model);
-    let run = read_recording(path, &names).map_err(|e| ViewerError::invalid("recording", e.to_string()))?;
+    let paper = Model::paper().map_err(|e| ViewerError::Io(format!("the paper's model: {e}")))?;
+    let run = read_recording(path, &paper).map_err(|e| ViewerError::invalid("recording", e.to_string()))?;
+    // The recording's own arm (the paper's for one made before there were two).
+    let model = paper
+        .for_arm(run.params.arm)
+        .map_err(|e| ViewerError::Io(format!("the recording's arm: {e}")))?;
     if run.rows.is_empty() {
         return Err(ViewerError::invalid(
             "recording",
             format!("{}: no frames", path.display()),
         ));
     }
-    let meta = meta(&model, &run.params, run.rows.len());
+    let meta = meta(model, &run.params, run.rows.len());
     let frames = run
         .rows
         .iter()
-        .map(|row| frame_from_signals(&model, &run.params, row))
+        .map(|row| frame_from_signals(model, &run.params, row))
         .collect();
     Ok((meta, frames))
 }

@@ -112,6 +112,13 @@ pub struct Meta {
     pub forearm_length_m: f64,
     /// The muscles' names, in the order of every per-muscle array.
     pub muscle_names: Vec<String>,
+    /// Each muscle's group for the plots: `shoulder` (Fig. 10) or `elbow` (Fig. 9).
+    #[serde(default)]
+    pub muscle_groups: Vec<String>,
+    /// The arm's coordinates, chain order (`shoulder_z`, `shoulder_y`, `elbow` for the
+    /// paper's arm; `elv_angle`, `shoulder_elv`, `elbow_flexion` for the anatomical arm).
+    #[serde(default)]
+    pub coordinates: Vec<String>,
     /// Each muscle's maximal isometric force (N).
     pub fmax_n: Vec<f64>,
     /// The wheel's rim radius (m).

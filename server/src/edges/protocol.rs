@@ -34,6 +34,28 @@ pub fn signal_names(model: &Model) -> Vec<String> {
     names
 }
 
+/// The paper's Fig. 10 shows these muscles (the shoulder's); Fig. 9 the others.
+const PAPER_FIG10: [&str; 7] = ["CORB", "DELT", "LAT", "PECM", "SUPSP", "INFRA", "TRA"];
+
+/// Each muscle's plot group: the paper's figures' for the paper arm; for the anatomical
+/// arm, `shoulder` for a muscle inserting on the humerus, `elbow` for one crossing the
+/// elbow.
+fn muscle_groups(model: &Model) -> Vec<String> {
+    let shoulder = |m: &crate::model::muscle_geometry::Muscle| {
+        if model.arm.anatomy().is_some() {
+            m.insertion_body == Body::Humerus
+        } else {
+            PAPER_FIG10.contains(&m.name.as_str())
+        }
+    };
+    model
+        .muscles
+        .muscles
+        .iter()
+        .map(|m| if shoulder(m) { "shoulder" } else { "elbow" }.to_string())
+        .collect()
+}
+
 /// The [`Meta`] message that opens a run of `n_frames` frames: the arm's and the wheel's
 /// geometry, the parameters and the desired path, a point per metre.
 pub fn meta(model: &Model, params: &RunParams, n_frames: usize) -> Meta {
@@ -47,7 +69,9 @@ pub fn meta(model: &Model, params: &RunParams, n_frames: usize) -> Meta {
         upper_arm_length_m: model.arm.upper_length_m(),
         forearm_length_m: model.arm.forearm_length_m(),
         muscle_names: model.muscles.names().iter().map(|s| s.to_string()).collect(),
-        fmax_n: model.muscles.fmax().to_vec(),
+        muscle_groups: muscle_groups(model),
+        coordinates: model.joint_names().iter().map(|s| s.to_string()).collect(),
+        fmax_n: model.muscles.fmax()[..model.muscles.len()].to_vec(),
         wheel_radius_m: model.wheel.radius_m,
         wheel_centre_m: model.wheel.centre_m.into(),
         wheel_axis: model.wheel.axis().into(),

@@ -119,12 +119,18 @@ impl ArmModel {
 
     /// Upper-arm length: shoulder centre to elbow centre.
     pub fn upper_length_m(&self) -> f64 {
-        self.humerus.length_m
+        match self.anatomy() {
+            Some(a) => a.upper_length_m,
+            None => self.humerus.length_m,
+        }
     }
 
     /// Forearm length: elbow centre to wrist centre.
     pub fn forearm_length_m(&self) -> f64 {
-        self.forearm.length_m
+        match self.anatomy() {
+            Some(a) => a.forearm_length_m,
+            None => self.forearm.length_m,
+        }
     }
 
     /// Gravity vector in the torso frame.

@@ -64,6 +64,10 @@ pub struct Anatomy {
     pub hand_mass_kg: f64,
     /// The hand's inertia about the wheel axis, taken as its Izz (kg m^2).
     pub hand_inertia_kg_m2: f64,
+    /// Glenohumeral centre to elbow centre (m).
+    pub upper_length_m: f64,
+    /// Elbow centre to wrist centre (m).
+    pub forearm_length_m: f64,
 }
 
 impl Anatomy {
@@ -177,6 +181,12 @@ impl Anatomy {
         // Put the torso origin at the glenohumeral centre of the hanging arm.
         let gh = chain.frames([0.0; N_JOINTS]).bodies[Body::Humerus.index()].origin;
         chain.base.origin = -gh;
+        let hanging = chain.frames([0.0; N_JOINTS]);
+        let gh = hanging.bodies[Body::Humerus.index()].origin;
+        let (upper_length_m, forearm_length_m) = (
+            (hanging.elbow - gh).norm(),
+            (hanging.wrist - hanging.elbow).norm(),
+        );
         let range = |name: &str| {
             coordinates
                 .get(name)
@@ -194,6 +204,8 @@ impl Anatomy {
             passive: passive::PassiveJoints::from_file(file)?,
             hand_mass_kg: hand.mass_kg + body("proximal_row")?.mass_kg,
             hand_inertia_kg_m2: hand.inertia_kg_m2[2],
+            upper_length_m,
+            forearm_length_m,
         })
     }
 
