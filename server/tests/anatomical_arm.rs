@@ -246,3 +246,25 @@ fn an_anatomical_recording_reads_back_with_its_own_signals() {
     assert_eq!(first[..], run.rows[0][..first.len()]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_grip_the_hand_cannot_reach_is_refused_before_the_run_naming_the_grip() {
+    use handwheel::sim::{ParamsPatch, RunParams};
+    let m = model();
+    let params = RunParams::from_patch(
+        &m,
+        &ParamsPatch {
+            arm: Some(handwheel::model::ArmChoice::Anatomical),
+            grip_deg: Some(175.0),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    match handwheel::sim::run(&m, &params) {
+        Err(handwheel::HandwheelError::InvalidParameter { field, message }) => {
+            assert_eq!(field, "grip_deg");
+            assert!(message.contains("cannot reach"), "{message}");
+        }
+        other => panic!("expected the grip refused, got {:?}", other.map(|o| o.failure)),
+    }
+}

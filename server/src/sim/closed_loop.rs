@@ -99,6 +99,17 @@ impl<'m> Simulation<'m> {
             kp_n_per_m: params.kp_n_per_m(),
             kd_n_s_per_m: params.kd_n_s_per_m(),
         };
+        // The hand must reach the rim at the grip before the run starts: refused here,
+        // naming the parameter, rather than failing at the first step.
+        if let Err(e) = ChainKinematics::new(model, params.grip_rad(), 0.0, 0.0) {
+            return Err(HandwheelError::invalid(
+                "grip_deg",
+                format!(
+                    "{e} at this grip with the wheel centred ({} arm)",
+                    params.arm.as_str()
+                ),
+            ));
+        }
         let substeps = substeps_per_interval(model, params, &reflex);
         let integration_dt = control_dt / substeps as f64;
         let car = model.bicycle.at_speed(params.speed_m_s);
