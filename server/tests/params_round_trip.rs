@@ -213,3 +213,27 @@ async fn every_parameter_reaches_the_run_over_http_and_the_websocket() {
         }
     }
 }
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_parameter_table_gives_each_arm_s_defaults() {
+    let server = start("params-per-arm").await;
+    let default_of = |table: &Value, name: &str| {
+        table["numeric"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|n| n["name"] == name)
+            .unwrap()["default"]
+            .clone()
+    };
+    let (status, body) = http(&server, "GET", "/api/params?arm=anatomical", "").await;
+    assert_eq!(status, 200);
+    let anatomical: Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(default_of(&anatomical, "reflex_delay_ms"), json!(25.0));
+    let (_, body) = http(&server, "GET", "/api/params?arm=paper", "").await;
+    let paper: Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(default_of(&paper, "reflex_delay_ms"), json!(0.0));
+    let (status, body) = http(&server, "GET", "/api/params?arm=robot", "").await;
+    assert_eq!(status, 400);
+    assert!(String::from_utf8_lossy(&body).contains("arm"));
+}

@@ -24,16 +24,20 @@ pub struct ReflexGains {
     pub kd_n_s_per_m: f64,
 }
 
-impl ReflexGains {
-    /// The reflex's fastest rate on the wheel (1/s), for muscles with moment arms
-    /// `wheel_moment_arms_m` about the wheel axis and the chain's effective inertia
-    /// `m_eff_kg_m2`: the damping rate `Kd sum m_i^2 / m_eff` plus the stiffness's natural
-    /// frequency `sqrt(Kp sum m_i^2 / m_eff)`, an upper bound on the linearised wheel's
-    /// |eigenvalue| (the clamp to [0, Fmax] only removes muscles).
-    pub fn fastest_rate_1_s(&self, wheel_moment_arms_m: &[f64; MAX_MUSCLES], m_eff_kg_m2: f64) -> f64 {
-        let sum_m2: f64 = wheel_moment_arms_m.iter().map(|m| m * m).sum();
-        self.kd_n_s_per_m * sum_m2 / m_eff_kg_m2 + (self.kp_n_per_m * sum_m2 / m_eff_kg_m2).sqrt()
-    }
+/// The reflex's fastest rate on the wheel (1/s), for muscles of gains `kp_n_per_m`,
+/// `kd_n_s_per_m` with moment arms `wheel_moment_arms_m` about the wheel axis and the
+/// chain's effective inertia `m_eff_kg_m2`: the damping rate `sum Kd_i m_i^2 / m_eff` plus
+/// the stiffness's natural frequency `sqrt(sum Kp_i m_i^2 / m_eff)`, an upper bound on the
+/// linearised wheel's |eigenvalue| (the clamp to [0, Fmax] only removes muscles).
+pub fn fastest_rate_1_s(
+    kp_n_per_m: &[f64; MAX_MUSCLES],
+    kd_n_s_per_m: &[f64; MAX_MUSCLES],
+    wheel_moment_arms_m: &[f64; MAX_MUSCLES],
+    m_eff_kg_m2: f64,
+) -> f64 {
+    let weighted =
+        |k: &[f64; MAX_MUSCLES]| -> f64 { k.iter().zip(wheel_moment_arms_m).map(|(k, m)| k * m * m).sum() };
+    weighted(kd_n_s_per_m) / m_eff_kg_m2 + (weighted(kp_n_per_m) / m_eff_kg_m2).sqrt()
 }
 
 crate::choice_enum! {

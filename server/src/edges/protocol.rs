@@ -38,12 +38,12 @@ pub fn signal_names(model: &Model) -> Vec<String> {
 const PAPER_FIG10: [&str; 7] = ["CORB", "DELT", "LAT", "PECM", "SUPSP", "INFRA", "TRA"];
 
 /// Each muscle's plot group: the paper's figures' for the paper arm; for the anatomical
-/// arm, `shoulder` for a muscle inserting on the humerus, `elbow` for one crossing the
-/// elbow.
+/// arm, `elbow` for a muscle with a site on the forearm (it crosses the elbow), `shoulder`
+/// for the others (MyoArm's paths run either way, so neither end alone tells).
 fn muscle_groups(model: &Model) -> Vec<String> {
     let shoulder = |m: &crate::model::muscle_geometry::Muscle| {
         if model.arm.anatomy().is_some() {
-            m.insertion_body == Body::Humerus
+            !m.sites().any(|s| matches!(s.body, Body::Forearm | Body::Radius))
         } else {
             PAPER_FIG10.contains(&m.name.as_str())
         }

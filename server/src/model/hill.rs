@@ -178,10 +178,13 @@ impl RigidTendonFibre {
     /// activation less the passive force, and the passive force (N): `F0 f_L f_V cos(alpha)` and `F0 f_PE cos(alpha)`, each curve
     /// evaluated once. The force at activation `a` is `a active + passive`.
     pub fn active_and_passive_n(&self, curves: &CurveParams, f0_n: f64, s: &FibreState) -> (f64, f64) {
-        let scale = f0_n * s.cos_pennation;
+        // A fibre pushes on nothing: a path shorter than the tendon's slack (cos < 0), a
+        // shortening past the maximal speed (f_V < 0) or a length under 0.2 l_opt
+        // (f_PE < 0) give no force, not a negative one.
+        let scale = f0_n * s.cos_pennation.max(0.0);
         (
-            scale * active_force_length(s.norm_length) * force_velocity(s.norm_velocity),
-            scale * curves.passive_force_length(s.norm_length),
+            scale * active_force_length(s.norm_length) * force_velocity(s.norm_velocity).max(0.0),
+            scale * curves.passive_force_length(s.norm_length).max(0.0),
         )
     }
 }

@@ -4,21 +4,23 @@
 //! `WrapCylinder` with an optional quadrant).
 //!
 //! Everything is in the surface's own frame: centre at the origin, a cylinder's axis
-//! along z. The path is a straight segment when that clears the surface, as MuJoCo's
-//! spatial tendons wrap (MyoArm's paths are made for that rule). Otherwise it runs
-//! straight from `a` to a tangent point, along the surface, and straight from a second
-//! tangent point to `b`:
+//! along z. The path is a straight segment when that clears the surface. Otherwise it
+//! runs straight from `a` to a tangent point, along the surface, and straight from a
+//! second tangent point to `b`:
 //!
 //! - sphere: on the great circle in the plane of `a`, `b` and the centre,
 //!   `l = sqrt(|a|^2 - r^2) + r phi + sqrt(|b|^2 - r^2)`;
 //! - cylinder: in the cross-section, the same with `a`, `b` projected, and the helix
 //!   unrolled: `l = sqrt(l_xy^2 + (b_z - a_z)^2)`.
 //!
-//! With a side (MuJoCo's side site), a segment that cuts the cylinder goes round on that
-//! side; when neither way round keeps to it, the shorter way. A straight segment that
-//! clears the cylinder stays straight on either side, so the length is continuous where
-//! a wrap begins (OpenSim's quadrants would instead wrap a clear segment on the wrong
-//! side, a jump in length).
+//! With a side, a segment that cuts the cylinder goes round on that side; when neither
+//! way round keeps to it, the shorter way. A segment that clears the cylinder stays
+//! straight on either side, so the length is continuous where a wrap begins. This departs
+//! from both references: MuJoCo (whose side sites MyoArm's paths use) and OpenSim's
+//! quadrants wrap a clear segment that passes on the wrong side round the other, a jump
+//! in length where the segment's closest point crosses to the wrong side (in this arm's
+//! closed loop that jump kicked the wheel and the reserves). A sphere here has no side:
+//! the shorter way round.
 //!
 //! The length is the shortest over the surface, so by the envelope theorem its gradient
 //! with respect to an end point is the unit vector from the path's neighbouring point (a

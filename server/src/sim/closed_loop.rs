@@ -13,7 +13,7 @@ use super::muscle_command::{HillMuscles, MuscleCommand};
 use super::params::{PlantKind, RunParams};
 use super::record::StepRecord;
 use crate::control::force_sharing::MuscleCapacity;
-use crate::control::reflex::ReflexHistory;
+use crate::control::reflex::{fastest_rate_1_s, per_muscle_gains, ReflexHistory};
 use crate::control::{
     ForceSharing, ForceSharingConfig, Mpc, MpcConfig, ReflexGains, SharingSolver, TorqueSharing,
     TorqueSharingConfig,
@@ -433,7 +433,13 @@ fn substeps_per_interval(model: &Model, params: &RunParams, reflex: &ReflexGains
     let timing = &model.control.timing;
     let mut step = timing.integration_step_s;
     if let Some(r) = ReducedChain::from_model(model, params.grip_rad(), 0.0, params.elbow_wrap) {
-        let rate = reflex.fastest_rate_1_s(&r.wheel_moment_arms_m, r.m_eff_kg_m2);
+        let (kp, kd) = per_muscle_gains(
+            reflex,
+            params.reflex_scaling,
+            &model.muscles.fmax(),
+            model.muscles.len(),
+        );
+        let rate = fastest_rate_1_s(&kp, &kd, &r.wheel_moment_arms_m, r.m_eff_kg_m2);
         if rate > 0.0 {
             step = step.min(MAX_REFLEX_RATE_STEP / rate);
         }

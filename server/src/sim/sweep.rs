@@ -310,7 +310,10 @@ pub fn run_points(
 /// A summary figure: its column name and its value.
 pub type Figure = (&'static str, fn(&Summary) -> f64);
 
-/// The summary figures of a row, in column order.
+/// The summary figures of a row, in column order. The `peak_tau_*` columns hold the arm's
+/// coordinates by their place in the chain, named after the paper arm's: for the
+/// anatomical arm `shoulder_z` is `elv_angle`, `shoulder_y` is `shoulder_elv` and `elbow`
+/// is `elbow_flexion` (one set of columns for a sweep over `arm`).
 pub const FIGURES: [Figure; 11] = [
     ("rms_lateral_error_m", |s| s.rms_lateral_error_m),
     ("max_abs_theta_sw_deg", |s| s.max_abs_theta_sw_deg),

@@ -96,6 +96,12 @@ fn inverse_dynamics_setup_xml(first_s: f64, last_s: f64) -> String {
 
 /// Write every file of the table above to `out`.
 pub fn export(model: &Model, output: &RunOutput, out: &Path) -> Result<(), HandwheelError> {
+    if model.arm.anatomy().is_some() {
+        return Err(HandwheelError::invalid(
+            "arm",
+            "the OpenSim export is the paper arm's; the anatomical arm's is not built yet (issue 14): use --arm paper",
+        ));
+    }
     let records = &output.records;
     if records.is_empty() {
         return Err(HandwheelError::numerical(
@@ -168,7 +174,8 @@ fn write_loads(write: &Write, model: &Model, records: &[StepRecord]) -> Result<(
         table("joint_torques", false, torque_labels, records, torques).to_text(),
     )?;
     let muscle_labels: Vec<String> = model.muscles.names().iter().map(|n| n.to_string()).collect();
-    let forces = |r: &StepRecord| r.forces_n.to_vec();
+    let n = model.muscles.len();
+    let forces = |r: &StepRecord| r.forces_n[..n].to_vec();
     write(
         "muscle_forces.sto",
         table("muscle_forces", false, muscle_labels, records, forces).to_text(),
@@ -184,6 +191,7 @@ fn write_geometry(
     elbow_wrap: bool,
 ) -> Result<(), HandwheelError> {
     let muscle_labels: Vec<String> = model.muscles.names().iter().map(|n| n.to_string()).collect();
+    let n = model.muscles.len();
     let geometry: Vec<MuscleGeometry> = records
         .iter()
         .map(|r| MuscleGeometry::new(&model.muscles, &ArmFrames::new(&model.arm, r.q_rad), elbow_wrap))
@@ -197,12 +205,12 @@ fn write_geometry(
     };
     write(
         "muscle_lengths.sto",
-        geometry_table("muscle_lengths", &|g| g.lengths().to_vec()).to_text(),
+        geometry_table("muscle_lengths", &|g| g.lengths()[..n].to_vec()).to_text(),
     )?;
     for (j, coordinate) in JOINT_NAMES.iter().enumerate().take(N_JOINTS) {
         write(
             &format!("moment_arms_{coordinate}.sto"),
-            geometry_table("moment_arms", &|g| g.moment_arms[j].to_vec()).to_text(),
+            geometry_table("moment_arms", &|g| g.moment_arms[j][..n].to_vec()).to_text(),
         )?;
     }
     Ok(())

@@ -69,7 +69,7 @@ pub fn run(
         times_s: frames.times_s.clone(),
         rows: shared
             .iter()
-            .map(|(f, r)| [f.as_slice(), r.as_slice()].concat())
+            .map(|(f, r)| [&f[..model.muscles.len()], r.as_slice()].concat())
             .collect(),
     };
     write_atomic(&dir.join(out_file), table.to_text().as_bytes())?;

@@ -46,9 +46,21 @@ pub async fn healthz() -> &'static str {
     "ok"
 }
 
-/// Every parameter: default, range, unit, description, from the validator's own table.
-pub async fn params(State(state): State<Arc<AppState>>) -> Json<serde_json::Value> {
-    Json(params_json(&RunParams::defaults(&state.model), MAX_SERVER_RUN_S))
+/// Every parameter: default, range, unit, description, from the validator's own table;
+/// with `?arm=NAME`, the defaults of that arm's runs (the reflex delay differs).
+pub async fn params(
+    State(state): State<Arc<AppState>>,
+    axum::extract::Query(query): axum::extract::Query<std::collections::HashMap<String, String>>,
+) -> Response {
+    let arm = match query.get("arm").map(|a| a.parse::<crate::model::ArmChoice>()) {
+        None => state.model.arm_choice(),
+        Some(Ok(a)) => a,
+        Some(Err(e)) => return error_response(400, &HandwheelError::invalid("arm", e)),
+    };
+    match state.model.for_arm(arm) {
+        Ok(model) => Json(params_json(&RunParams::defaults(model), MAX_SERVER_RUN_S)).into_response(),
+        Err(e) => error_response(500, &e),
+    }
 }
 
 /// Validate a parameter object against the library's table and the server's limits.

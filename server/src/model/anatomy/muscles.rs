@@ -8,7 +8,11 @@
 //!
 //! A MyoArm side site picks the side a cylinder's path keeps to; here, as OpenSim's
 //! quadrants do, the half-space of the cylinder frame's x or y axis in which the side
-//! site lies (the axis of its larger coordinate).
+//! site lies (the axis of its larger coordinate; MuJoCo takes the way round nearest the
+//! side site itself). The side sites of spheres are not used, and a clear segment stays
+//! straight ([`crate::model::wrapping`] says why); three MyoArm side sites lie inside
+//! their spheres (DELT2, DELT3 and PECM1), where MuJoCo wraps from inside, which is not
+//! built. These are known departures from MyoArm's paths.
 
 use nalgebra::{Quaternion, UnitQuaternion};
 

@@ -22,7 +22,7 @@ define_params! {
         flag: "arm",
         unit: "",
         about: "Which arm drives: the paper's (Tables 1-2, ideal force sources) or the anatomical one (MoBL-ARMS shoulder and elbow, 23 muscles on wrapped paths)",
-        default: |m| ArmChoice::Paper,
+        default: |m| m.arm_choice(),
     },
     scenario: Scenario {
         flag: "scenario",
