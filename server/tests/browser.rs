@@ -229,6 +229,30 @@ fn check_first_run_and_grip_change(mode: &str, result: &Value, artifacts: &Path)
         error.chars().any(|c| c.is_ascii_digit()),
         "{mode}: error beside grip_deg: {error:?}"
     );
+
+    // Choosing the anatomical arm in the form: its default reflex delay fills the field,
+    // the run streams, and the plots name its coordinates.
+    let a = &result["anatomical"];
+    assert_eq!(
+        a["coordinates"],
+        serde_json::json!(["elv_angle", "shoulder_elv", "elbow_flexion"]),
+        "{mode}"
+    );
+    assert_eq!(a["delayMs"].as_f64(), Some(25.0), "{mode}: {a}");
+    assert_eq!(a["delayField"].as_f64(), Some(25.0), "{mode}: {a}");
+    assert_eq!(a["muscles"].as_u64(), Some(23), "{mode}");
+    assert!(a["frames"].as_u64().unwrap() > 100, "{mode}: {a}");
+    // Fig. 7 and 8 read `q_elv_angle`... and `tau_elv_angle`...: a column the page could
+    // not find would sum to NaN (null in JSON), not to a positive number.
+    for fig in ["Fig. 7", "Fig. 8 joint"] {
+        let plot = a["signature"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["title"].as_str().unwrap().starts_with(fig))
+            .unwrap();
+        assert!(plot["sumAbs"].as_f64().is_some_and(|s| s > 0.0), "{mode}: {plot}");
+    }
     torque_before
 }
 

@@ -88,6 +88,25 @@ try {
   result.gripError = await page.textContent('#error-grip_deg');
   step(`error beside grip_deg: ${result.gripError}`);
 
+  // The anatomical arm: choosing it takes its defaults (the reflex delay) and its run
+  // plots its own coordinates.
+  await page.fill('#param-grip_deg', '90');
+  const beforeArm = await page.evaluate(() => window.studio.marks.length);
+  await page.selectOption('#param-arm', 'anatomical');
+  await page.waitForFunction(n => window.studio.marks.length > n && window.studio.meta?.params?.arm === 'anatomical', beforeArm, { timeout: 30000 });
+  result.anatomical = await page.evaluate(() => ({
+    frames: window.studio.frames.length,
+    coordinates: window.studio.meta.coordinates,
+    delayMs: window.studio.meta.params.reflex_delay_ms,
+    delayField: Number(document.getElementById('param-reflex_delay_ms').value),
+    muscles: window.studio.meta.muscle_names.length,
+    signature: window.studio.plotSignature(),
+  }));
+  step(`anatomical arm: ${JSON.stringify({ ...result.anatomical, signature: undefined })}`);
+  const beforePaper = await page.evaluate(() => window.studio.marks.length);
+  await page.selectOption('#param-arm', 'paper');
+  await page.waitForFunction(n => window.studio.marks.length > n && window.studio.meta?.params?.arm === 'paper', beforePaper, { timeout: 30000 });
+
   // Replay the first run's recording.
   await page.evaluate(() => { document.getElementById('live').checked = false; });
   const name = result.firstRun.recording;
