@@ -6,7 +6,6 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
 
-use handwheel::control::qp::DenseQp;
 use handwheel::control::{ActivationBox, ForceSharing, ForceSharingConfig, MuscleCapacity, SharingSolver};
 use handwheel::model::closed_chain::ChainKinematics;
 use handwheel::model::muscle_geometry::{MuscleGeometry, MAX_MUSCLES};
@@ -93,29 +92,15 @@ fn the_shared_activations_meet_the_kkt_conditions_inside_their_boxes() {
         if reserves {
             // The reserves are the least shortfall: an independent QP (well scaled, in
             // forces) that minimises only |tau_res|^2 over every force the boxes allow.
-            let mut phase1 = DenseQp::new(n + 3, 3, 2 * n);
-            for row in 0..3 + 2 * n {
-                for col in 0..n + 3 {
-                    phase1.set_a(row, col, 0.0);
-                }
-            }
-            for i in 0..n {
-                phase1.set_p(i, i, 0.0);
-                phase1.set_a(3 + i, i, -1.0);
-                phase1.set_b(3 + i, -(c.bounds.lower[i] * c.active_n[i] + c.passive_n[i]));
-                phase1.set_a(3 + n + i, i, 1.0);
-                phase1.set_b(3 + n + i, c.bounds.upper[i] * c.active_n[i] + c.passive_n[i]);
-                for j in 0..3 {
-                    phase1.set_a(j, i, g.moment_arms[j][i]);
-                }
-            }
+            let lower: Vec<f64> = (0..n)
+                .map(|i| c.bounds.lower[i] * c.active_n[i] + c.passive_n[i])
+                .collect();
+            let upper: Vec<f64> = (0..n)
+                .map(|i| c.bounds.upper[i] * c.active_n[i] + c.passive_n[i])
+                .collect();
+            let least_all = common::least_shortfall(&g.moment_arms, n, &lower, &upper, &tau);
             for j in 0..3 {
-                phase1.set_a(j, n + j, 1.0);
-                phase1.set_b(j, tau[j]);
-            }
-            let (x, _) = phase1.solve().unwrap();
-            for j in 0..3 {
-                let least = x[n + j];
+                let least = least_all[j];
                 assert!(
                     (s.reserve_nm[j] - least).abs() < 1e-4 + 1e-4 * least.abs(),
                     "problem {k}, reserve {j}: {} vs least {least}",

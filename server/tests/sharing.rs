@@ -3,7 +3,6 @@
 
 #![allow(clippy::needless_range_loop)] // index loops mirror the matrix notation of the checks
 
-use handwheel::control::qp::DenseQp;
 use handwheel::control::{Criterion, ForceSharing, ForceSharingConfig, TorqueSharing, TorqueSharingConfig};
 use handwheel::model::closed_chain::ChainState;
 use handwheel::model::kinematics::ArmFrames;
@@ -132,29 +131,15 @@ fn infeasible_torques_use_reserves_and_stay_finite() {
         assert_kkt(&m, &g, &tau, &share);
         // The reserves are the least shortfall: an independent QP that minimises only
         // |tau_res|^2 over every admissible muscle force gives the same reserves.
-        let mut phase1 = DenseQp::new(PAPER_MUSCLES + 3, 3, 2 * PAPER_MUSCLES);
-        for i in 0..PAPER_MUSCLES {
-            phase1.set_p(i, i, 0.0);
-            for row in 0..3 + 2 * PAPER_MUSCLES {
-                phase1.set_a(row, i, 0.0);
-            }
-            phase1.set_a(3 + i, i, -1.0);
-            phase1.set_b(3 + i, 0.0);
-            phase1.set_a(3 + PAPER_MUSCLES + i, i, 1.0);
-            phase1.set_b(3 + PAPER_MUSCLES + i, fmax[i]);
-        }
+        let least_all = common::least_shortfall(
+            &g.moment_arms,
+            PAPER_MUSCLES,
+            &[0.0; PAPER_MUSCLES],
+            &fmax[..PAPER_MUSCLES],
+            &tau,
+        );
         for j in 0..3 {
-            for row in 0..3 + 2 * PAPER_MUSCLES {
-                phase1.set_a(row, PAPER_MUSCLES + j, if row == j { 1.0 } else { 0.0 });
-            }
-            for i in 0..PAPER_MUSCLES {
-                phase1.set_a(j, i, g.moment_arms[j][i]);
-            }
-            phase1.set_b(j, tau[j]);
-        }
-        let (x, _) = phase1.solve().unwrap();
-        for j in 0..3 {
-            let least = x[PAPER_MUSCLES + j];
+            let least = least_all[j];
             // They differ by optimal_torque^2 times the muscles' marginal cost (~1e-6 x 50 here).
             assert!(
                 (share.reserve_nm[j] - least).abs() < 1e-4 + 1e-5 * least.abs(),

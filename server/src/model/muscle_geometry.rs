@@ -283,10 +283,6 @@ impl MuscleGeometry {
     }
 }
 
-fn point_rate(frames: &ArmFrames, body: Body, p: &Vec3, j: usize) -> Vec3 {
-    frames.point_rate(body, p, j)
-}
-
 fn straight_path(m: &Muscle, frames: &ArmFrames) -> MusclePath {
     let a = m.origin_body.to_world(frames, &m.origin_m);
     let b = m.insertion_body.to_world(frames, &m.insertion_m);
@@ -294,7 +290,7 @@ fn straight_path(m: &Muscle, frames: &ArmFrames) -> MusclePath {
     let length = d.norm();
     let u = d / length;
     let dl_dq = std::array::from_fn(|j| {
-        u.dot(&(point_rate(frames, m.insertion_body, &b, j) - point_rate(frames, m.origin_body, &a, j)))
+        u.dot(&(frames.point_rate(m.insertion_body, &b, j) - frames.point_rate(m.origin_body, &a, j)))
     });
     MusclePath::from_points(length, dl_dq, &[a, b])
 }
@@ -382,7 +378,7 @@ fn wrapped_path(m: &Muscle, frames: &ArmFrames, radius: f64) -> MusclePath {
     let length = l2d.hypot(dy);
     // Velocities relative to the humerus (the cylinder's body), in humerus coordinates.
     let rel_rate = |body: Body, p: &Vec3, j: usize| {
-        rh_t * (point_rate(frames, body, p, j) - point_rate(frames, Body::Humerus, p, j))
+        rh_t * (frames.point_rate(body, p, j) - frames.point_rate(Body::Humerus, p, j))
     };
     let dl_dq = std::array::from_fn(|j| {
         let va = rel_rate(m.origin_body, &a_w, j);
@@ -439,9 +435,8 @@ fn site_path(set: &MuscleSet, m: &Muscle, frames: &ArmFrames, wraps: bool) -> Mu
                     let u = d / l;
                     length += l;
                     for (j, g) in dl_dq.iter_mut().enumerate() {
-                        *g += u.dot(
-                            &(point_rate(frames, site.body, &b, j) - point_rate(frames, sa.body, &a, j)),
-                        );
+                        *g +=
+                            u.dot(&(frames.point_rate(site.body, &b, j) - frames.point_rate(sa.body, &a, j)));
                     }
                 }
                 Some(w) => {
@@ -452,7 +447,7 @@ fn site_path(set: &MuscleSet, m: &Muscle, frames: &ArmFrames, wraps: bool) -> Mu
                     let path = wrap(&w.surface, rt * (a - centre), rt * (b - centre));
                     length += path.length_m;
                     let rel = |s: Body, p: &Vec3, j: usize| {
-                        rt * (point_rate(frames, s, p, j) - point_rate(frames, w.body, p, j))
+                        rt * (frames.point_rate(s, p, j) - frames.point_rate(w.body, p, j))
                     };
                     for (j, g) in dl_dq.iter_mut().enumerate() {
                         *g += path.grad_a.dot(&rel(sa.body, &a, j)) + path.grad_b.dot(&rel(site.body, &b, j));

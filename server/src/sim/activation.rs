@@ -73,11 +73,6 @@ impl Activations {
         let end: [f64; MAX_MUSCLES] = std::array::from_fn(|i| self.at(i, self.dt));
         self.now[..self.n].copy_from_slice(&end[..self.n]);
     }
-
-    /// The activations at the start of the current interval.
-    pub fn now(&self) -> &[f64; MAX_MUSCLES] {
-        &self.now
-    }
 }
 
 #[cfg(test)]

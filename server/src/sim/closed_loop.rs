@@ -305,11 +305,17 @@ impl<'m> Simulation<'m> {
         st.tau_ref_nm = plan.tau_nm;
         let geometry = MuscleGeometry::new(&self.model.muscles, &chain.frames, cfg.params.elbow_wrap);
         let fmax = work.command.fmax_n;
+        // The muscles' lengths and lengthening speeds now, for the Hill capacity and the
+        // delayed reflex's errors (the paper arm's instant reflex needs neither).
+        let delayed = work.command.history.delay_s() > 0.0;
+        let (lengths, speeds) = if work.command.hill.is_some() || delayed {
+            (geometry.lengths(), geometry.lengthening_velocities(&chain.qd))
+        } else {
+            ([0.0; MAX_MUSCLES], [0.0; MAX_MUSCLES])
+        };
         let capacity = match &mut work.command.hill {
             None => MuscleCapacity::ideal(&fmax),
             Some(h) => {
-                let lengths = geometry.lengths();
-                let speeds = geometry.lengthening_velocities(&chain.qd);
                 let mut c = MuscleCapacity {
                     active_n: [0.0; MAX_MUSCLES],
                     passive_n: [0.0; MAX_MUSCLES],
@@ -328,9 +334,7 @@ impl<'m> Simulation<'m> {
         if let Some(h) = &mut work.command.hill {
             h.activations.drive_to(&share.activations);
         }
-        if work.command.history.delay_s() > 0.0 {
-            let lengths = geometry.lengths();
-            let speeds = geometry.lengthening_velocities(&chain.qd);
+        if delayed {
             work.command.measure(&lengths, &speeds);
         }
         work.command.forces_ref_n = share.forces_n;

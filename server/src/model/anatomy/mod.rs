@@ -71,11 +71,6 @@ pub struct Anatomy {
 }
 
 impl Anatomy {
-    /// The skeleton of the file, with `fixed` coordinates.
-    pub fn read(fixed: FixedCoordinates) -> Result<Self, HandwheelError> {
-        Self::from_file(&data::read()?, fixed)
-    }
-
     pub(crate) fn from_file(file: &MoblFile, fixed: FixedCoordinates) -> Result<Self, HandwheelError> {
         let coordinates: HashMap<&str, &data::CoordinateData> = file
             .body
