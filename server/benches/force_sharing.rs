@@ -78,6 +78,48 @@ fn benches(c: &mut Criterion) {
     c.bench_function("muscle_geometry", |b| {
         b.iter(|| MuscleGeometry::new(&m.muscles, std::hint::black_box(&chain.frames), false))
     });
+    // The anatomical arm's per-interval pieces at one pose of the lane change: the chain
+    // state (inverse kinematics from the previous pose, and dynamics), and the 23 wrapped
+    // site paths with their moment arms.
+    let a = Model::anatomical().unwrap();
+    let grip = a.wheel.grip_rad;
+    let chain_a = ChainState::new(&a, grip, 0.1, 0.2).unwrap();
+    let near = ChainState::new(&a, grip, 0.098, 0.2).unwrap().q;
+    c.bench_function("chain_state_anatomical_near", |b| {
+        b.iter(|| {
+            ChainState::with_column_near(&a, 0.0, grip, std::hint::black_box(0.1), 0.2, Some(near)).unwrap()
+        })
+    });
+    c.bench_function("chain_state_anatomical_cold", |b| {
+        b.iter(|| ChainState::with_column(&a, 0.0, grip, std::hint::black_box(0.1), 0.2).unwrap())
+    });
+    let mut table = handwheel::model::chain_table::ChainTable::new(
+        grip,
+        false,
+        handwheel::model::chain_table::DEFAULT_SPACING_RAD,
+    );
+    let (mut chain_buf, mut geometry_buf) =
+        (chain_a, MuscleGeometry::new(&a.muscles, &chain_a.frames, false));
+    c.bench_function("chain_table_interval_anatomical", |b| {
+        b.iter(|| {
+            table.chain_into(
+                &a,
+                std::hint::black_box(0.1),
+                0.2,
+                &mut chain_buf,
+                &mut geometry_buf,
+            )
+        })
+    });
+    c.bench_function("chain_table_stage_anatomical", |b| {
+        b.iter(|| table.at(&a, std::hint::black_box(0.1)).unwrap())
+    });
+    c.bench_function("arm_frames_anatomical", |b| {
+        b.iter(|| handwheel::model::kinematics::ArmFrames::new(&a.arm, std::hint::black_box(chain_a.q)))
+    });
+    c.bench_function("muscle_geometry_anatomical", |b| {
+        b.iter(|| MuscleGeometry::new(&a.muscles, std::hint::black_box(&chain_a.frames), false))
+    });
 }
 
 criterion_group!(force_sharing, benches);

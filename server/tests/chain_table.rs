@@ -1,7 +1,8 @@
 //! The tabulated chain (`model::chain_table`) against the full model it interpolates: the
 //! reduced equation is the full one (an identity, to rounding), the interpolation error is
 //! far below the integration's, the lengthening velocities are the lengths' derivatives
-//! (finite differences), and the table never answers where the full model fails.
+//! (finite differences), the interval's chain and geometry from the table are the full
+//! model's, and the table never answers where the full model fails.
 
 use handwheel::model::chain_table::{ChainTable, ReducedChain, DEFAULT_SPACING_RAD};
 use handwheel::model::closed_chain::ChainState;
@@ -181,4 +182,99 @@ fn the_tabulated_fibre_gives_the_hill_capacity() {
     println!("Hill capacity from the table: {at_node:.1e} N at its nodes, {between:.1e} N between them");
     assert!(at_node < 1e-9, "{at_node}");
     assert!(between < 2e-4, "{between}");
+}
+
+/// The interval's chain from the table ([`ChainTable::chain_into`]) against the full
+/// model at the same `(theta, thetadot)`: pose, Jacobian, dynamics terms and moment arms,
+/// and what the loop computes from them (the wheel's acceleration and the wrist force
+/// under random joint torques, the muscles' joint torques under random forces).
+#[test]
+fn the_tabulated_interval_chain_is_the_full_one() {
+    let mut rng = Lcg(13);
+    for (m, wrap, grips) in [
+        (model(), false, [45.0f64, 90.0, 120.0]),
+        (model(), true, [45.0, 90.0, 120.0]),
+        (Model::anatomical().unwrap(), false, [30.0, 60.0, 90.0]),
+    ] {
+        let n = m.muscles.len();
+        let (mut q_rad, mut length_m, mut arm_m, mut rel, mut tau_nm, mut answered) =
+            (0.0f64, 0.0f64, 0.0f64, 0.0f64, 0.0f64, 0);
+        for grip_deg in grips {
+            let grip = grip_deg.to_radians();
+            let mut table = ChainTable::new(grip, wrap, DEFAULT_SPACING_RAD);
+            let start = ChainState::new(&m, grip, 0.0, 0.0).unwrap();
+            let (mut chain, mut geometry) = (start, MuscleGeometry::new(&m.muscles, &start.frames, wrap));
+            for _ in 0..150 {
+                let theta = rng.range(-0.6, 0.6);
+                let theta_dot = rng.range(-3.0, 3.0);
+                let Ok(exact) = ChainState::new(&m, grip, theta, theta_dot) else {
+                    continue;
+                };
+                if !table.chain_into(&m, theta, theta_dot, &mut chain, &mut geometry) {
+                    continue;
+                }
+                answered += 1;
+                let exact_geometry = MuscleGeometry::new(&m.muscles, &exact.frames, wrap);
+                for j in 0..N_JOINTS {
+                    q_rad = q_rad
+                        .max((chain.q[j] - exact.q[j]).abs())
+                        .max((chain.qd[j] - exact.qd[j]).abs());
+                    for i in 0..n {
+                        arm_m =
+                            arm_m.max((geometry.moment_arms[j][i] - exact_geometry.moment_arms[j][i]).abs());
+                    }
+                }
+                for i in 0..n {
+                    length_m =
+                        length_m.max((geometry.paths[i].length_m - exact_geometry.paths[i].length_m).abs());
+                }
+                let r = |a: f64, b: f64, scale: f64| (a - b).abs() / scale;
+                let vec_scale = |v: &handwheel::math::Vec3| v.norm().max(1e-3);
+                rel = rel
+                    .max(r(chain.m_eff, exact.m_eff, exact.m_eff))
+                    .max(r(chain.bias_nm, exact.bias_nm, exact.bias_nm.abs().max(1e-3)))
+                    .max((chain.c0 - exact.c0).norm() / vec_scale(&exact.c0))
+                    .max((chain.m_g - exact.m_g).norm() / vec_scale(&exact.m_g))
+                    .max((chain.h - exact.h).norm() / vec_scale(&exact.h))
+                    .max((chain.jacobian_inv - exact.jacobian_inv).norm() / exact.jacobian_inv.norm())
+                    .max((chain.jacobian - exact.jacobian).norm() / exact.jacobian.norm())
+                    .max((chain.frames.wrist - exact.frames.wrist).norm() / 1e-3);
+                let tau: [f64; N_JOINTS] = std::array::from_fn(|_| rng.range(-10.0, 10.0));
+                let steer = rng.range(-3.0, 3.0);
+                let (a, b) = (chain.theta_ddot(&tau, steer), exact.theta_ddot(&tau, steer));
+                rel = rel.max(r(a, b, b.abs().max(1.0)));
+                let f = (chain.wrist_force(&tau, a) - exact.wrist_force(&tau, b)).norm();
+                rel = rel.max(f / exact.wrist_force(&tau, b).norm().max(1.0));
+                let forces: [f64; MAX_MUSCLES] =
+                    std::array::from_fn(|i| if i < n { rng.range(0.0, 300.0) } else { 0.0 });
+                let (t, te) = (
+                    geometry.joint_torques(&forces),
+                    exact_geometry.joint_torques(&forces),
+                );
+                for j in 0..N_JOINTS {
+                    tau_nm = tau_nm.max((t[j] - te[j]).abs());
+                }
+            }
+        }
+        println!(
+            "{} arm, wrap {wrap}: {answered} interval chains from the table vs the full model: \
+             q and qdot {q_rad:.1e} rad(/s), lengths {length_m:.1e} m, moment arms {arm_m:.1e} m, muscle torques \
+             {tau_nm:.1e} N m, dynamics and Jacobian {rel:.1e} relative (wrist per mm)",
+            if n > PAPER_MUSCLES { "anatomical" } else { "paper" }
+        );
+        // About ten times what was measured. The anatomical arm's moment arms have kinks
+        // where a path starts or stops wrapping, which the cubic rounds off over one grid
+        // interval (3.4e-6 m at worst, against 20-40 mm), and its pose bends more with theta.
+        let (q_max, length_max, arm_max, rel_max, tau_max) = if n > PAPER_MUSCLES {
+            (3e-7, 6e-8, 3e-5, 2e-6, 1e-2)
+        } else {
+            (5e-9, 2e-11, 2e-11, 1e-7, 1e-8)
+        };
+        assert!(answered > 300, "{answered}");
+        assert!(q_rad < q_max, "{q_rad}");
+        assert!(length_m < length_max, "{length_m}");
+        assert!(arm_m < arm_max, "{arm_m}");
+        assert!(rel < rel_max, "{rel}");
+        assert!(tau_nm < tau_max, "{tau_nm}");
+    }
 }

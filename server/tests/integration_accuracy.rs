@@ -119,6 +119,22 @@ fn the_tabulated_chain_changes_nothing_beyond_rounding() {
         assert!(d.force_of_fmax < 1e-7, "{d:?}");
         assert!(d.theta_deg < 1e-8, "{d:?}");
     }
+    // The anatomical arm: its moment arms have kinks where a path starts or stops
+    // wrapping, which the cubic interpolation rounds off over one grid interval.
+    let a = Model::anatomical().unwrap();
+    let p = params(
+        &a,
+        ParamsPatch {
+            arm: Some("anatomical".parse().unwrap()),
+            ..Default::default()
+        },
+    );
+    let (fast, _) = run(&a, &p, false);
+    let (exact, _) = run(&a, &p, true);
+    let d = difference(&a, &fast, &exact);
+    println!("anatomical arm: table vs full model at every interval and stage: {d:?}");
+    assert!(d.force_of_fmax < 1e-5, "{d:?}");
+    assert!(d.theta_deg < 1e-6, "{d:?}");
 }
 
 #[test]

@@ -126,16 +126,39 @@ impl ReflexHistory {
     /// Muscle `i`'s errors a delay before `t` (s) into the current interval: linear
     /// between two instants; the oldest kept before the run has as long a past.
     pub fn delayed(&self, i: usize, t: f64) -> (f64, f64) {
+        self.delayed_at(&self.tap(t), i)
+    }
+
+    /// Where [`Self::delayed`] reads the history at `t` into the interval: the same for
+    /// every muscle, so computed once per stage.
+    pub fn tap(&self, t: f64) -> DelayTap {
         let age = ((self.delay_s - t) / self.interval_s).max(0.0);
         let oldest = self.count.saturating_sub(1) as f64;
         let age = age.min(oldest);
         let k = age.floor() as usize;
-        let w = age - k as f64;
         let at = |back: usize| (self.latest + HISTORY - back.min(self.count.saturating_sub(1))) % HISTORY;
-        let (a, b) = (at(k), at(k + 1));
+        DelayTap {
+            newer: at(k),
+            older: at(k + 1),
+            weight_older: age - k as f64,
+        }
+    }
+
+    /// Muscle `i`'s delayed `(length error, lengthening-speed error)` at `tap`.
+    pub fn delayed_at(&self, tap: &DelayTap, i: usize) -> (f64, f64) {
+        let (a, b, w) = (tap.newer, tap.older, tap.weight_older);
         (
             self.length_error_m[a][i] * (1.0 - w) + self.length_error_m[b][i] * w,
             self.velocity_error_m_s[a][i] * (1.0 - w) + self.velocity_error_m_s[b][i] * w,
         )
     }
+}
+
+/// Where the delayed reflex reads its history at one instant: the two stored intervals
+/// around the delayed time and the linear weight of the older one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DelayTap {
+    newer: usize,
+    older: usize,
+    weight_older: f64,
 }

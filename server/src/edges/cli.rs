@@ -47,8 +47,9 @@ pub enum Command {
         #[arg(long)]
         rrd: bool,
     },
-    /// Run one simulation and write it as OpenSim 4 files to --out: arm.osim, motion.mot,
-    /// external_loads.xml + wheel_force.mot, joint_torques.sto, muscle_forces.sto.
+    /// Run one simulation on the full chain model (not its table) and write it as OpenSim 4
+    /// files to --out: arm.osim, motion.mot, external_loads.xml + wheel_force.mot,
+    /// joint_torques.sto, muscle_forces.sto.
     #[command(name = "export-opensim", allow_negative_numbers = true)]
     ExportOpensim {
         /// The run's parameters.
@@ -456,7 +457,10 @@ fn static_optimization_command(
 }
 
 fn export_opensim_command(model: &Model, options: &RunOptions, out: &Path) -> CliResult {
-    let output = run_options(model, options)?;
+    // The full model at every step: OpenSim's inverse dynamics is checked against these
+    // records to 1e-9 N m, below the table's interpolation error.
+    let params = options.to_params(model).map_err(bad)?;
+    let output = crate::sim::run_exact_chain(model, &params).map_err(bad)?;
     let model = model_of(model, &output)?;
     crate::edges::opensim::export(model, &output, out).map_err(failed)?;
     println!(

@@ -21,8 +21,18 @@
 //! `cos(alpha) / (v_max l_opt)`, which turns the path's lengthening speed into the fibre's
 //! normalised velocity. At each stage only `f_V` is left to evaluate.
 //!
-//! The table holds these functions (4 + 3 + 5 per muscle) on a uniform grid of wheel angles and interpolates
-//! them with 4-point (cubic) Lagrange polynomials. Grid nodes are computed from the full
+//! The control interval's solves (torque and force sharing, paper Eq. 3-8) and its record
+//! need the rest of the chain's state at the interval's start: the pose `q(theta)`, its
+//! second derivative `h = d2q/dtheta2`, the wrist Jacobian and its inverse, `M G`, the
+//! inverse dynamics at `thetadd = 0`, `c0(theta, thetadot) = c0_0 + c0_1 thetadot +
+//! c0_2 thetadot^2` (exactly quadratic, as the bias), and every muscle's moment arm about
+//! every coordinate. The table holds these too, in a second block that only
+//! [`ChainTable::chain_at`] interpolates, so the integration's stages pay only for what
+//! they use.
+//!
+//! The table holds these functions (4 + 3 + 5 per muscle for the stages; 48 + 3 per muscle
+//! for the interval) on a uniform grid of wheel angles and interpolates them with 4-point
+//! (cubic) Lagrange polynomials. Grid nodes are computed from the full
 //! model ([`ChainState`], [`MuscleGeometry`]) the first time a run needs them, into storage
 //! allocated once, so a run pays only for the angles it visits. Where a node cannot be
 //! computed (the arm cannot reach, or is straight) [`ChainTable::at`] answers `None` and
@@ -31,11 +41,12 @@
 //! At the default spacing of 0.25 deg the interpolation error is far below the
 //! integration's; `server/tests/chain_table.rs` holds it to the full model.
 
-use super::closed_chain::ChainState;
+use super::closed_chain::{ChainKinematics, ChainState};
 use super::hill::{active_force_length, CurveParams};
+use super::kinematics::ArmFrames;
 use super::muscle_geometry::MuscleGeometry;
 use super::{Model, MAX_MUSCLES, N_JOINTS};
-use crate::math::Vec3;
+use crate::math::{Mat3, Vec3};
 
 /// Grid spacing of the table (rad).
 pub const DEFAULT_SPACING_RAD: f64 = 0.25 * std::f64::consts::PI / 180.0;
@@ -53,16 +64,132 @@ const WHEEL_ARM: usize = LENGTH + MAX_MUSCLES;
 const FIBRE_ACTIVE: usize = WHEEL_ARM + MAX_MUSCLES;
 const FIBRE_PASSIVE: usize = FIBRE_ACTIVE + MAX_MUSCLES;
 const SPEED_SCALE: usize = FIBRE_PASSIVE + MAX_MUSCLES;
-const N_FIELDS: usize = SPEED_SCALE + MAX_MUSCLES;
+/// The stages' fields: [`ReducedChain`].
+const N_STAGE: usize = SPEED_SCALE + MAX_MUSCLES;
+// The interval's fields: [`ChainTable::chain_at`].
+const Q: usize = N_STAGE;
+const H: usize = Q + N_JOINTS;
+const JACOBIAN: usize = H + N_JOINTS;
+const JACOBIAN_INV: usize = JACOBIAN + N_JOINTS * N_JOINTS;
+const M_G: usize = JACOBIAN_INV + N_JOINTS * N_JOINTS;
+const C0_0: usize = M_G + N_JOINTS;
+const C0_1: usize = C0_0 + N_JOINTS;
+const C0_2: usize = C0_1 + N_JOINTS;
+const MOMENT_ARMS: usize = C0_2 + N_JOINTS;
+const N_FIELDS: usize = MOMENT_ARMS + N_JOINTS * MAX_MUSCLES;
 
-// Inline on purpose: the whole table is one allocation, made once per run.
-#[allow(clippy::large_enum_variant)]
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Node {
-    Unknown,
-    Known([f64; N_FIELDS]),
-    /// The full model fails at this angle.
-    Failed,
+/// A grid node not computed yet.
+const UNKNOWN: u32 = u32::MAX;
+/// A grid node where the full model fails.
+const FAILED: u32 = u32::MAX - 1;
+
+/// The full model at one grid angle: the chain at rest and at `thetadot = +1, -1` (the
+/// velocity terms), and the muscles' geometry.
+struct NodeModel {
+    still: ChainState,
+    moving: ChainState,
+    /// `None` for the paper arm (no joint damping: no term linear in thetadot).
+    back: Option<ChainState>,
+    geometry: MuscleGeometry,
+}
+
+impl NodeModel {
+    /// The full model at `theta`; the inverse kinematics starts from `guess`, a nearby
+    /// pose, where there is one, and is solved once for the three wheel rates.
+    fn at(
+        model: &Model,
+        column_kg_m2: f64,
+        grip_rad: f64,
+        theta: f64,
+        elbow_wrap: bool,
+        guess: Option<[f64; N_JOINTS]>,
+    ) -> Option<Self> {
+        let kinematics = ChainKinematics::near(model, grip_rad, theta, 0.0, guess).ok()?;
+        let still = ChainState::from_kinematics(model, column_kg_m2, theta, 0.0, kinematics);
+        let moving = still.at_rate(model, 1.0);
+        let back = model.arm.anatomy().map(|_| still.at_rate(model, -1.0));
+        let geometry = MuscleGeometry::new(&model.muscles, &still.frames, elbow_wrap);
+        Some(Self {
+            still,
+            moving,
+            back,
+            geometry,
+        })
+    }
+
+    /// The coefficients `(x_1, x_2)` of thetadot and thetadot^2 of a quantity `x` that is
+    /// quadratic in thetadot, from its values at 0, +1 and -1: `x(1) = x0 + x1 + x2`,
+    /// `x(-1) = x0 - x1 + x2`; without damping (the paper arm) `x1 = 0` and `x(1)` alone
+    /// gives `x2`.
+    fn velocity_terms<T>(&self, x: impl Fn(&ChainState) -> T) -> (T, T)
+    where
+        T: std::ops::Add<Output = T> + std::ops::Sub<Output = T> + std::ops::Mul<f64, Output = T> + Copy,
+    {
+        let (x0, xp) = (x(&self.still), x(&self.moving));
+        match &self.back {
+            Some(back) => {
+                let xm = x(back);
+                ((xp - xm) * 0.5, (xp + xm) * 0.5 - x0)
+            }
+            None => (x0 * 0.0, xp - x0),
+        }
+    }
+
+    /// Every field of the node: the stages' ([`ReducedChain`]), then the interval's.
+    fn fields(&self, model: &Model) -> [f64; N_FIELDS] {
+        let mut v = [0.0; N_FIELDS];
+        v[..N_STAGE].copy_from_slice(&self.reduced(model).to_fields());
+        let s = &self.still;
+        v[Q..Q + N_JOINTS].copy_from_slice(&s.q);
+        v[H..H + N_JOINTS].copy_from_slice(s.h.as_slice());
+        v[JACOBIAN..JACOBIAN + 9].copy_from_slice(s.jacobian.as_slice());
+        v[JACOBIAN_INV..JACOBIAN_INV + 9].copy_from_slice(s.jacobian_inv.as_slice());
+        v[M_G..M_G + N_JOINTS].copy_from_slice(s.m_g.as_slice());
+        let (c0_1, c0_2) = self.velocity_terms(|c| c.c0);
+        v[C0_0..C0_0 + N_JOINTS].copy_from_slice(s.c0.as_slice());
+        v[C0_1..C0_1 + N_JOINTS].copy_from_slice(c0_1.as_slice());
+        v[C0_2..C0_2 + N_JOINTS].copy_from_slice(c0_2.as_slice());
+        for j in 0..N_JOINTS {
+            let at = MOMENT_ARMS + j * MAX_MUSCLES;
+            v[at..at + MAX_MUSCLES].copy_from_slice(&self.geometry.moment_arms[j]);
+        }
+        v
+    }
+
+    fn reduced(&self, model: &Model) -> ReducedChain {
+        let (still, geometry) = (&self.still, &self.geometry);
+        let (bias_1_nm_s, bias_2_nm_s2) = self.velocity_terms(|c| c.bias_nm);
+        let lengths_m = geometry.lengths();
+        let curves = CurveParams::default();
+        let (mut fibre_active_n, mut fibre_passive_n, mut speed_scale_s_per_m) =
+            ([0.0; MAX_MUSCLES], [0.0; MAX_MUSCLES], [0.0; MAX_MUSCLES]);
+        for (i, m) in model.muscles.muscles.iter().enumerate() {
+            if let Some(f) = &m.fibre {
+                // The same clamps as RigidTendonFibre::active_and_passive_n.
+                let s = f.state(lengths_m[i], 0.0);
+                let scale = m.fmax_n * s.cos_pennation.max(0.0);
+                fibre_active_n[i] = scale * active_force_length(s.norm_length);
+                fibre_passive_n[i] = scale * curves.passive_force_length(s.norm_length).max(0.0);
+                speed_scale_s_per_m[i] = s.cos_pennation / (f.max_velocity_per_s * f.optimal_length_m);
+            }
+        }
+        ReducedChain {
+            m_eff_kg_m2: still.m_eff,
+            bias_0_nm: still.bias_nm,
+            bias_1_nm_s,
+            bias_2_nm_s2,
+            g: still.g,
+            lengths_m,
+            wheel_moment_arms_m: std::array::from_fn(|i| {
+                (0..N_JOINTS)
+                    .map(|j| still.g[j] * geometry.moment_arms[j][i])
+                    .sum()
+            }),
+            fibre_active_n,
+            fibre_passive_n,
+            speed_scale_s_per_m,
+        }
+    }
 }
 
 /// The chain's functions at one wheel angle (see the module's equation).
@@ -108,54 +235,11 @@ impl ReducedChain {
         theta: f64,
         elbow_wrap: bool,
     ) -> Option<Self> {
-        let moving = ChainState::with_column(model, column_kg_m2, grip_rad, theta, 1.0).ok()?;
-        let still = ChainState::with_column(model, column_kg_m2, grip_rad, theta, 0.0).ok()?;
-        let geometry = MuscleGeometry::new(&model.muscles, &still.frames, elbow_wrap);
-        // b(1) = b0 + b1 + b2 and b(-1) = b0 - b1 + b2; without damping (the paper arm),
-        // b1 = 0 and b(1) alone gives b2.
-        let (bias_1_nm_s, bias_2_nm_s2) = if model.arm.anatomy().is_some() {
-            let back = ChainState::with_column(model, column_kg_m2, grip_rad, theta, -1.0).ok()?;
-            (
-                0.5 * (moving.bias_nm - back.bias_nm),
-                0.5 * (moving.bias_nm + back.bias_nm) - still.bias_nm,
-            )
-        } else {
-            (0.0, moving.bias_nm - still.bias_nm)
-        };
-        let lengths_m = geometry.lengths();
-        let curves = CurveParams::default();
-        let (mut fibre_active_n, mut fibre_passive_n, mut speed_scale_s_per_m) =
-            ([0.0; MAX_MUSCLES], [0.0; MAX_MUSCLES], [0.0; MAX_MUSCLES]);
-        for (i, m) in model.muscles.muscles.iter().enumerate() {
-            if let Some(f) = &m.fibre {
-                // The same clamps as RigidTendonFibre::active_and_passive_n.
-                let s = f.state(lengths_m[i], 0.0);
-                let scale = m.fmax_n * s.cos_pennation.max(0.0);
-                fibre_active_n[i] = scale * active_force_length(s.norm_length);
-                fibre_passive_n[i] = scale * curves.passive_force_length(s.norm_length).max(0.0);
-                speed_scale_s_per_m[i] = s.cos_pennation / (f.max_velocity_per_s * f.optimal_length_m);
-            }
-        }
-        Some(Self {
-            m_eff_kg_m2: still.m_eff,
-            bias_0_nm: still.bias_nm,
-            bias_1_nm_s,
-            bias_2_nm_s2,
-            g: still.g,
-            lengths_m,
-            wheel_moment_arms_m: std::array::from_fn(|i| {
-                (0..N_JOINTS)
-                    .map(|j| still.g[j] * geometry.moment_arms[j][i])
-                    .sum()
-            }),
-            fibre_active_n,
-            fibre_passive_n,
-            speed_scale_s_per_m,
-        })
+        NodeModel::at(model, column_kg_m2, grip_rad, theta, elbow_wrap, None).map(|n| n.reduced(model))
     }
 
-    fn to_fields(self) -> [f64; N_FIELDS] {
-        let mut v = [0.0; N_FIELDS];
+    fn to_fields(self) -> [f64; N_STAGE] {
+        let mut v = [0.0; N_STAGE];
         v[M_EFF] = self.m_eff_kg_m2;
         v[BIAS_0] = self.bias_0_nm;
         v[BIAS_1] = self.bias_1_nm_s;
@@ -169,7 +253,7 @@ impl ReducedChain {
         v
     }
 
-    fn from_fields(v: &[f64; N_FIELDS]) -> Self {
+    fn from_fields(v: &[f64; N_STAGE]) -> Self {
         Self {
             m_eff_kg_m2: v[M_EFF],
             bias_0_nm: v[BIAS_0],
@@ -223,7 +307,11 @@ pub struct ChainTable {
     /// The plant's steering column turning with the wheel (kg m^2).
     column_kg_m2: f64,
     spacing_rad: f64,
-    nodes: Vec<Node>,
+    /// Per grid angle: [`UNKNOWN`], [`FAILED`], or the index of its fields in `values`.
+    slots: Vec<u32>,
+    /// The computed nodes' fields, in the order they were computed; its capacity (one
+    /// node per grid angle) is reserved at the start, so filling it never reallocates.
+    values: Vec<[f64; N_FIELDS]>,
 }
 
 impl ChainTable {
@@ -240,7 +328,8 @@ impl ChainTable {
             elbow_wrap,
             column_kg_m2: 0.0,
             spacing_rad,
-            nodes: vec![Node::Unknown; n],
+            slots: vec![UNKNOWN; n],
+            values: Vec::with_capacity(n),
         }
     }
 
@@ -248,7 +337,8 @@ impl ChainTable {
     /// turning with the wheel (builder; before any node is computed).
     pub fn with_column(mut self, column_kg_m2: f64) -> Self {
         self.column_kg_m2 = column_kg_m2;
-        self.nodes.fill(Node::Unknown);
+        self.slots.fill(UNKNOWN);
+        self.values.clear();
         self
     }
 
@@ -259,35 +349,48 @@ impl ChainTable {
 
     /// How many grid angles have been computed so far.
     pub fn computed_nodes(&self) -> usize {
-        self.nodes.iter().filter(|n| !matches!(n, Node::Unknown)).count()
+        self.slots.iter().filter(|&&k| k != UNKNOWN).count()
     }
 
     fn node(&mut self, model: &Model, k: usize) -> Option<&[f64; N_FIELDS]> {
-        if let Node::Unknown = self.nodes[k] {
+        if self.slots[k] == UNKNOWN {
             let theta = -SPAN_RAD + k as f64 * self.spacing_rad;
-            self.nodes[k] = match ReducedChain::with_column(
+            // A computed neighbour's pose starts the inverse kinematics.
+            let guess = [k.wrapping_sub(1), k + 1]
+                .into_iter()
+                .filter_map(|n| self.slots.get(n).copied())
+                .find(|&slot| slot < FAILED)
+                .map(|slot| {
+                    let v = &self.values[slot as usize];
+                    [v[Q], v[Q + 1], v[Q + 2]]
+                });
+            let node = NodeModel::at(
                 model,
                 self.column_kg_m2,
                 self.grip_rad,
                 theta,
                 self.elbow_wrap,
-            ) {
-                Some(r) => Node::Known(r.to_fields()),
-                None => Node::Failed,
+                guess,
+            );
+            self.slots[k] = match node {
+                Some(n) => {
+                    self.values.push(n.fields(model));
+                    (self.values.len() - 1) as u32
+                }
+                None => FAILED,
             };
         }
-        match &self.nodes[k] {
-            Node::Known(v) => Some(v),
-            _ => None,
+        match self.slots[k] {
+            FAILED => None,
+            i => Some(&self.values[i as usize]),
         }
     }
 
-    /// The chain's functions at `theta`, interpolated; `None` where the table cannot
-    /// answer (outside its span, or next to an angle where the full model fails). `model`
-    /// must be the same every call (the one the run was built with).
-    pub fn at(&mut self, model: &Model, theta: f64) -> Option<ReducedChain> {
+    /// The first `N` fields at `theta`, interpolated (4-point Lagrange on the nodes around
+    /// it); `None` outside the span or next to a failed node.
+    fn interpolate<const N: usize>(&mut self, model: &Model, theta: f64) -> Option<[f64; N]> {
         let x = (theta + SPAN_RAD) / self.spacing_rad;
-        if !(x >= 1.0 && x < (self.nodes.len() - 2) as f64) {
+        if !(x >= 1.0 && x < (self.slots.len() - 2) as f64) {
             return None;
         }
         let k = x.floor();
@@ -300,13 +403,69 @@ impl ChainTable {
             -(s + 1.0) * s * (s - 2.0) / 2.0,
             (s + 1.0) * s * (s - 1.0) / 6.0,
         ];
-        let mut out = [0.0; N_FIELDS];
+        let mut out = [0.0; N];
         for (m, wm) in w.iter().enumerate() {
             let v = self.node(model, k + m - 1)?;
-            for (o, vi) in out.iter_mut().zip(v) {
+            for (o, vi) in out.iter_mut().zip(&v[..N]) {
                 *o += wm * vi;
             }
         }
-        Some(ReducedChain::from_fields(&out))
+        Some(out)
+    }
+
+    /// The chain's functions at `theta`, interpolated; `None` where the table cannot
+    /// answer (outside its span, or next to an angle where the full model fails). `model`
+    /// must be the same every call (the one the run was built with).
+    pub fn at(&mut self, model: &Model, theta: f64) -> Option<ReducedChain> {
+        self.interpolate::<N_STAGE>(model, theta)
+            .map(|v| ReducedChain::from_fields(&v))
+    }
+
+    /// The chain's state at `(theta, theta_dot)` and the muscles' geometry there, from the
+    /// table, written over `chain` and `geometry` (no copies of either): what
+    /// [`ChainState::with_column`] and [`MuscleGeometry::new`] give, to the interpolation's
+    /// error (`server/tests/chain_table.rs`). The frames are the forward kinematics of the
+    /// interpolated pose; the paths get their lengths and `dl/dq`, and no points. Returns
+    /// `false`, leaving both as they were, where [`Self::at`] answers `None`.
+    pub fn chain_into(
+        &mut self,
+        model: &Model,
+        theta: f64,
+        theta_dot: f64,
+        chain: &mut ChainState,
+        geometry: &mut MuscleGeometry,
+    ) -> bool {
+        let Some(v) = self.interpolate::<N_FIELDS>(model, theta) else {
+            return false;
+        };
+        let vec3 = |at: usize| Vec3::new(v[at], v[at + 1], v[at + 2]);
+        let mat3 = |at: usize| Mat3::from_column_slice(&v[at..at + 9]);
+        let g = vec3(G);
+        let q = [v[Q], v[Q + 1], v[Q + 2]];
+        chain.theta = theta;
+        chain.theta_dot = theta_dot;
+        chain.grip = model.wheel.grip_point(self.grip_rad, theta);
+        chain.frames = ArmFrames::new(&model.arm, q);
+        chain.q = q;
+        chain.qd = (g * theta_dot).into();
+        chain.g = g;
+        chain.h = vec3(H);
+        chain.jacobian = mat3(JACOBIAN);
+        chain.jacobian_inv = mat3(JACOBIAN_INV);
+        chain.c0 = vec3(C0_0) + vec3(C0_1) * theta_dot + vec3(C0_2) * (theta_dot * theta_dot);
+        chain.m_g = vec3(M_G);
+        chain.m_eff = v[M_EFF];
+        chain.wheel_inertia_kg_m2 = model.wheel.inertia_with_hand_and_column_kg_m2(self.column_kg_m2);
+        chain.bias_nm = v[BIAS_0] + v[BIAS_1] * theta_dot + v[BIAS_2] * theta_dot * theta_dot;
+        for j in 0..N_JOINTS {
+            let at = MOMENT_ARMS + j * MAX_MUSCLES;
+            geometry.moment_arms[j].copy_from_slice(&v[at..at + MAX_MUSCLES]);
+        }
+        for (i, p) in geometry.paths.iter_mut().enumerate() {
+            p.length_m = v[LENGTH + i];
+            p.dl_dq = std::array::from_fn(|j| -geometry.moment_arms[j][i]);
+            p.n_points = 0;
+        }
+        true
     }
 }

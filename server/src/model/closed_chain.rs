@@ -161,6 +161,26 @@ impl ChainState {
         theta_dot: f64,
         guess: Option<[f64; N_JOINTS]>,
     ) -> Result<Self, ChainFailure> {
+        let kinematics = ChainKinematics::near(model, grip_rad, theta, theta_dot, guess)?;
+        Ok(Self::from_kinematics(
+            model,
+            column_kg_m2,
+            theta,
+            theta_dot,
+            kinematics,
+        ))
+    }
+
+    /// The chain's dynamics on the kinematics `kinematics` at `(theta, theta_dot)` (its
+    /// joint rates must be `G theta_dot`): what [`Self::with_column_near`] adds to the
+    /// inverse kinematics ([`Self::at_rate`] then gives other wheel rates at the pose).
+    pub fn from_kinematics(
+        model: &Model,
+        column_kg_m2: f64,
+        theta: f64,
+        theta_dot: f64,
+        kinematics: ChainKinematics,
+    ) -> Self {
         let arm = &model.arm;
         let wheel = &model.wheel;
         let ChainKinematics {
@@ -170,7 +190,7 @@ impl ChainState {
             jacobian_inv,
             g,
             qd,
-        } = ChainKinematics::near(model, grip_rad, theta, theta_dot, guess)?;
+        } = kinematics;
         let g_arr: [f64; N_JOINTS] = g.into();
         let wrist_bias = wrist_acceleration(arm, &frames, &g_arr, &[0.0; N_JOINTS]);
         let h = jacobian_inv * (grip.curvature - wrist_bias);
@@ -190,7 +210,7 @@ impl ChainState {
         let wheel_inertia_kg_m2 = wheel.inertia_with_hand_and_column_kg_m2(column_kg_m2);
         let m_eff = wheel_inertia_kg_m2 + g.dot(&m_g);
         let bias_nm = g.dot(&c0) - wheel.hand_mass_kg * arm.gravity().dot(&grip.tangent);
-        Ok(Self {
+        Self {
             theta,
             theta_dot,
             grip,
@@ -206,7 +226,32 @@ impl ChainState {
             m_eff,
             wheel_inertia_kg_m2,
             bias_nm,
-        })
+        }
+    }
+
+    /// The same chain at another wheel rate: the pose, Jacobian, `h` and `M G` are the
+    /// angle's alone; the joint rates, `c0` and the bias follow the rate.
+    pub fn at_rate(&self, model: &Model, theta_dot: f64) -> Self {
+        let arm = &model.arm;
+        let qd: [f64; N_JOINTS] = (self.g * theta_dot).into();
+        let qdd_v: [f64; N_JOINTS] = (self.h * (theta_dot * theta_dot)).into();
+        let passive = Vec3::from(passive_moments(arm, &self.frames.q, &qd));
+        let c0 = Vec3::from(inverse_dynamics(
+            arm,
+            &self.frames,
+            &qd,
+            &qdd_v,
+            &Vec3::zeros(),
+            true,
+        )) - passive;
+        let bias_nm = self.g.dot(&c0) - model.wheel.hand_mass_kg * arm.gravity().dot(&self.grip.tangent);
+        Self {
+            theta_dot,
+            qd,
+            c0,
+            bias_nm,
+            ..*self
+        }
     }
 
     /// Wheel acceleration under joint torques `tau` and the car's torque on the wheel.

@@ -75,6 +75,10 @@ struct Workspace {
     /// The chain tabulated over the wheel angle (the integration's fast path); `None`:
     /// every stage evaluates the full model.
     table: Option<ChainTable>,
+    /// The chain's state at the current interval's start, and the muscles' geometry there
+    /// (written in place each interval).
+    chain: ChainState,
+    geometry: MuscleGeometry,
 }
 
 impl<'m> Simulation<'m> {
@@ -132,6 +136,9 @@ impl<'m> Simulation<'m> {
         let plant = build_plant(model, params, &car, integration_dt);
         let column_kg_m2 = plant.steering_inertia_kg_m2();
         let moves = vec![0.0; c.mpc.control_horizon];
+        let chain = ChainState::with_column(model, column_kg_m2, params.grip_rad(), 0.0, 0.0)
+            .map_err(|e| chain_error(0.0, 0.0, params.grip_deg, e))?;
+        let geometry = MuscleGeometry::new(&model.muscles, &chain.frames, params.elbow_wrap);
         let config = RunConfig {
             params: *params,
             grip_rad: params.grip_rad(),
@@ -170,6 +177,8 @@ impl<'m> Simulation<'m> {
                 ChainTable::new(params.grip_rad(), params.elbow_wrap, DEFAULT_SPACING_RAD)
                     .with_column(column_kg_m2),
             ),
+            chain,
+            geometry,
         };
         Ok(Self {
             model,
@@ -279,8 +288,8 @@ impl<'m> Simulation<'m> {
         let t = self.time_s();
         self.update_command();
         self.update_desired_lengths(t)?;
-        let (chain, geometry) = self.share(t)?;
-        let record = self.record(t, &chain, &geometry)?;
+        self.share(t)?;
+        let record = self.record(t)?;
         self.integrate(t)?;
         if let Some(h) = &mut self.work.command.hill {
             h.activations.advance_interval();
@@ -293,17 +302,32 @@ impl<'m> Simulation<'m> {
     }
 
     /// Torque sharing on the internal model, then force sharing: the interval's muscle
-    /// command. Returns the chain and the muscles' geometry at the interval's start.
-    fn share(&mut self, t: f64) -> Result<(ChainState, MuscleGeometry), HandwheelError> {
+    /// command. The chain and the muscles' geometry at the interval's start come from the
+    /// table where it answers, from the full model otherwise (and always with
+    /// [`Self::with_exact_chain`]).
+    fn share(&mut self, t: f64) -> Result<(), HandwheelError> {
         let (cfg, st, work) = (&self.config, &mut self.state, &mut self.work);
-        let chain = full_chain(self.model, cfg, t, st.theta, st.theta_dot, st.last_q)?;
+        let answered = work.table.as_mut().is_some_and(|tb| {
+            tb.chain_into(
+                self.model,
+                st.theta,
+                st.theta_dot,
+                &mut work.chain,
+                &mut work.geometry,
+            )
+        });
+        if !answered {
+            work.chain = full_chain(self.model, cfg, t, st.theta, st.theta_dot, st.last_q)?;
+            work.geometry =
+                MuscleGeometry::new(&self.model.muscles, &work.chain.frames, cfg.params.elbow_wrap);
+        }
+        let (chain, geometry) = (&work.chain, &work.geometry);
         st.last_q = Some(chain.q);
         let plan = work
             .torque_sharing
-            .solve(&chain, st.theta_des, st.theta_des_rate)
+            .solve(chain, st.theta_des, st.theta_des_rate)
             .map_err(|e| HandwheelError::numerical(t, format!("torque sharing: {e}")))?;
         st.tau_ref_nm = plan.tau_nm;
-        let geometry = MuscleGeometry::new(&self.model.muscles, &chain.frames, cfg.params.elbow_wrap);
         let fmax = work.command.fmax_n;
         // The muscles' lengths and lengthening speeds now, for the Hill capacity and the
         // delayed reflex's errors (the paper arm's instant reflex needs neither).
@@ -329,7 +353,7 @@ impl<'m> Simulation<'m> {
         };
         let share = work
             .force_sharing
-            .solve_with(&geometry, &plan.tau_nm, &capacity)
+            .solve_with(geometry, &plan.tau_nm, &capacity)
             .map_err(|e| HandwheelError::numerical(t, format!("force sharing: {e}")))?;
         if let Some(h) = &mut work.command.hill {
             h.activations.drive_to(&share.activations);
@@ -339,7 +363,7 @@ impl<'m> Simulation<'m> {
         }
         work.command.forces_ref_n = share.forces_n;
         work.command.reserve_nm = share.reserve_nm;
-        Ok((chain, geometry))
+        Ok(())
     }
 
     /// Forward dynamics of wheel, arm and plant over the interval that starts at `t`.
@@ -371,13 +395,9 @@ impl<'m> Simulation<'m> {
         Ok(())
     }
 
-    fn record(
-        &self,
-        t: f64,
-        chain: &ChainState,
-        geometry: &MuscleGeometry,
-    ) -> Result<StepRecord, HandwheelError> {
+    fn record(&self, t: f64) -> Result<StepRecord, HandwheelError> {
         let (cfg, st, work) = (&self.config, &self.state, &self.work);
+        let (chain, geometry) = (&work.chain, &work.geometry);
         let drive = work.command.drive(chain, geometry, 0.0);
         let steer_torque_nm = work.plant.steer_torque_nm(st.theta, st.theta_dot);
         let theta_ddot = chain.theta_ddot(&drive.tau_nm, steer_torque_nm);

@@ -97,10 +97,6 @@ impl MuscleCommand {
     }
 }
 
-/// A Hill-type muscle's `(active, passive)` capacity (N) from its set, its index, its
-/// length (m) and lengthening speed (m/s).
-type Capacity<'a> = dyn Fn(&HillMuscles, usize, f64, f64) -> (f64, f64) + 'a;
-
 /// Muscle forces and joint torques acting at one state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drive {
@@ -148,28 +144,29 @@ impl MuscleCommand {
         velocities_m_s: &[f64; MAX_MUSCLES],
         dt: f64,
     ) -> [f64; MAX_MUSCLES] {
-        self.forces_with(lengths_m, velocities_m_s, dt, &|h, i, l, v| {
+        self.forces_with(lengths_m, velocities_m_s, dt, |h, i, l, v| {
             h.capacity(&self.fmax_n, i, l, v)
         })
     }
 
     /// [`Self::forces`] with a Hill-type muscle's `(active, passive)` capacity given by
-    /// `capacity(hill, i, length, speed)` (the full curves, or the chain table's).
+    /// `capacity(hill, i, length, speed)` (N; from the muscle set, the muscle's index, its
+    /// length in m and lengthening speed in m/s: the full curves, or the chain table's).
     fn forces_with(
         &self,
         lengths_m: &[f64; MAX_MUSCLES],
         velocities_m_s: &[f64; MAX_MUSCLES],
         dt: f64,
-        capacity: &Capacity,
+        capacity: impl Fn(&HillMuscles, usize, f64, f64) -> (f64, f64),
     ) -> [f64; MAX_MUSCLES] {
         let length_des: [f64; MAX_MUSCLES] =
             std::array::from_fn(|i| self.length_des_m[i] + self.velocity_des_m_s[i] * dt);
         let mut forces_n = [0.0; MAX_MUSCLES];
-        let delayed = self.history.delay_s() > 0.0;
+        let tap = (self.history.delay_s() > 0.0).then(|| self.history.tap(dt));
         let activations = self.hill.as_ref().map(|h| h.activations.all_at(dt));
         for i in 0..MAX_MUSCLES {
-            let (e, edot) = if delayed {
-                self.history.delayed(i, dt)
+            let (e, edot) = if let Some(tap) = &tap {
+                self.history.delayed_at(tap, i)
             } else {
                 (
                     lengths_m[i] - length_des[i],
@@ -240,7 +237,7 @@ impl MuscleCommand {
             &r.lengths_m,
             &r.lengthening_velocities(theta_dot),
             dt,
-            &|_, i, _, v| r.capacity(i, v),
+            |_, i, _, v| r.capacity(i, v),
         );
         r.theta_ddot(theta_dot, &forces_n, &self.reserve_nm, external_torque_nm)
     }

@@ -36,9 +36,25 @@ pub fn run_with_solver(
     params: &RunParams,
     solver: SharingSolver,
 ) -> Result<RunOutput, HandwheelError> {
+    run_configured(model, params, |sim| sim.with_solver(solver))
+}
+
+/// [`run`] on the full chain model at every interval and integration stage, not its table
+/// ([`Simulation::with_exact_chain`]): the reference the table is tested against
+/// (`tests/integration_accuracy.rs`), and the run `export-opensim` writes, so that its
+/// records satisfy the full model's equations of motion to rounding.
+pub fn run_exact_chain(model: &Model, params: &RunParams) -> Result<RunOutput, HandwheelError> {
+    run_configured(model, params, |sim| sim.with_exact_chain())
+}
+
+fn run_configured(
+    model: &Model,
+    params: &RunParams,
+    configure: impl FnOnce(Simulation) -> Simulation,
+) -> Result<RunOutput, HandwheelError> {
     let started = Instant::now();
     let model = model.for_arm(params.arm)?;
-    let mut sim = Simulation::new(model, params)?.with_solver(solver);
+    let mut sim = configure(Simulation::new(model, params)?);
     let mut records = Vec::with_capacity(sim.n_steps());
     let mut failure = None;
     while !sim.is_done() {
