@@ -1,5 +1,6 @@
-//! A sweep on every core: 32 runs of the default 10 s lane change (the high-fidelity car)
-//! and 32 with the internal plant, through `sim::sweep::run_points` (rayon's global pool).
+//! A sweep on every core: 32 runs of the default 10 s lane change (the high-fidelity car),
+//! 32 with the internal plant, and 32 with the anatomical arm on the car, through
+//! `sim::sweep::run_points` (rayon's global pool).
 //! BENCHMARKS.md scales the medians to 1000 runs.
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -11,9 +12,14 @@ fn benches(c: &mut Criterion) {
     let m = Model::paper().unwrap();
     let mut group = c.benchmark_group("sweep_32_lane_changes");
     group.sample_size(10);
-    for plant in ["vehicle", "internal"] {
+    for (name, arm, plant) in [
+        ("vehicle", "paper", "vehicle"),
+        ("internal", "paper", "internal"),
+        ("anatomical_vehicle", "anatomical", "vehicle"),
+    ] {
         let spec = SweepSpec {
             base: ParamsPatch {
+                arm: Some(arm.parse().unwrap()),
                 plant: Some(plant.parse().unwrap()),
                 ..Default::default()
             },
@@ -21,7 +27,7 @@ fn benches(c: &mut Criterion) {
             list: Vec::new(),
         };
         let points = spec.points(&m, Shard::WHOLE).unwrap();
-        group.bench_function(plant, |b| {
+        group.bench_function(name, |b| {
             b.iter(|| run_points(&m, &points, false, &|| {}).unwrap())
         });
     }
