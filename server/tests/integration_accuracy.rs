@@ -102,39 +102,55 @@ fn the_default_step_is_within_tolerance_of_the_converged_solution() {
 
 #[test]
 fn the_tabulated_chain_changes_nothing_beyond_rounding() {
-    let m = Model::paper().unwrap();
-    for (grip, wrap) in [(90.0, false), (60.0, true)] {
-        let p = params(
-            &m,
+    let (paper, anatomical) = (Model::paper().unwrap(), Model::anatomical().unwrap());
+    let arm = |name: &str| Some(name.parse().unwrap());
+    // (model, run, largest force difference of Fmax, largest wheel-angle difference in
+    // deg). The anatomical arm's moment arms have kinks where a path starts or stops
+    // wrapping, which the cubic interpolation rounds off over one grid interval.
+    for (m, patch, force_of_fmax, theta_deg) in [
+        (
+            &paper,
             ParamsPatch {
-                grip_deg: Some(grip),
-                elbow_wrap: Some(wrap),
+                grip_deg: Some(90.0),
+                elbow_wrap: Some(false),
                 ..Default::default()
             },
+            1e-7,
+            1e-8,
+        ),
+        (
+            &paper,
+            ParamsPatch {
+                grip_deg: Some(60.0),
+                elbow_wrap: Some(true),
+                ..Default::default()
+            },
+            1e-7,
+            1e-8,
+        ),
+        (
+            &anatomical,
+            ParamsPatch {
+                arm: arm("anatomical"),
+                ..Default::default()
+            },
+            1e-5,
+            1e-6,
+        ),
+    ] {
+        let p = params(m, patch);
+        let (fast, _) = run(m, &p, false);
+        let (exact, _) = run(m, &p, true);
+        let d = difference(m, &fast, &exact);
+        println!(
+            "{} arm, grip {} deg, wrap {}: table vs full model at every interval and stage: {d:?}",
+            p.arm.as_str(),
+            p.grip_deg,
+            p.elbow_wrap
         );
-        let (fast, _) = run(&m, &p, false);
-        let (exact, _) = run(&m, &p, true);
-        let d = difference(&m, &fast, &exact);
-        println!("grip {grip} deg, wrap {wrap}: table vs full model at every stage: {d:?}");
-        assert!(d.force_of_fmax < 1e-7, "{d:?}");
-        assert!(d.theta_deg < 1e-8, "{d:?}");
+        assert!(d.force_of_fmax < force_of_fmax, "{d:?}");
+        assert!(d.theta_deg < theta_deg, "{d:?}");
     }
-    // The anatomical arm: its moment arms have kinks where a path starts or stops
-    // wrapping, which the cubic interpolation rounds off over one grid interval.
-    let a = Model::anatomical().unwrap();
-    let p = params(
-        &a,
-        ParamsPatch {
-            arm: Some("anatomical".parse().unwrap()),
-            ..Default::default()
-        },
-    );
-    let (fast, _) = run(&a, &p, false);
-    let (exact, _) = run(&a, &p, true);
-    let d = difference(&a, &fast, &exact);
-    println!("anatomical arm: table vs full model at every interval and stage: {d:?}");
-    assert!(d.force_of_fmax < 1e-5, "{d:?}");
-    assert!(d.theta_deg < 1e-6, "{d:?}");
 }
 
 #[test]

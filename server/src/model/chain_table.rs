@@ -27,7 +27,7 @@
 //! inverse dynamics at `thetadd = 0`, `c0(theta, thetadot) = c0_0 + c0_1 thetadot +
 //! c0_2 thetadot^2` (exactly quadratic, as the bias), and every muscle's moment arm about
 //! every coordinate. The table holds these too, in a second block that only
-//! [`ChainTable::chain_at`] interpolates, so the integration's stages pay only for what
+//! [`ChainTable::chain_into`] interpolates, so the integration's stages pay only for what
 //! they use.
 //!
 //! The table holds these functions (4 + 3 + 5 per muscle for the stages; 48 + 3 per muscle
@@ -66,7 +66,7 @@ const FIBRE_PASSIVE: usize = FIBRE_ACTIVE + MAX_MUSCLES;
 const SPEED_SCALE: usize = FIBRE_PASSIVE + MAX_MUSCLES;
 /// The stages' fields: [`ReducedChain`].
 const N_STAGE: usize = SPEED_SCALE + MAX_MUSCLES;
-// The interval's fields: [`ChainTable::chain_at`].
+// The interval's fields: [`ChainTable::chain_into`].
 const Q: usize = N_STAGE;
 const H: usize = Q + N_JOINTS;
 const JACOBIAN: usize = H + N_JOINTS;

@@ -194,10 +194,7 @@ impl ChainState {
         let g_arr: [f64; N_JOINTS] = g.into();
         let wrist_bias = wrist_acceleration(arm, &frames, &g_arr, &[0.0; N_JOINTS]);
         let h = jacobian_inv * (grip.curvature - wrist_bias);
-        let qdd_v: [f64; N_JOINTS] = (h * (theta_dot * theta_dot)).into();
-        // The passive joint moments act like gravity: on the arm, as functions of its state.
-        let passive = Vec3::from(passive_moments(arm, &frames.q, &qd));
-        let c0 = Vec3::from(inverse_dynamics(arm, &frames, &qd, &qdd_v, &Vec3::zeros(), true)) - passive;
+        let (c0, bias_nm) = rate_terms(model, &frames, &grip, &g, &qd, &h, theta_dot);
         // M G in one Newton-Euler pass (at rest, no gravity, qdd = G), not M then M G.
         let m_g = Vec3::from(inverse_dynamics(
             arm,
@@ -209,7 +206,6 @@ impl ChainState {
         ));
         let wheel_inertia_kg_m2 = wheel.inertia_with_hand_and_column_kg_m2(column_kg_m2);
         let m_eff = wheel_inertia_kg_m2 + g.dot(&m_g);
-        let bias_nm = g.dot(&c0) - wheel.hand_mass_kg * arm.gravity().dot(&grip.tangent);
         Self {
             theta,
             theta_dot,
@@ -232,19 +228,8 @@ impl ChainState {
     /// The same chain at another wheel rate: the pose, Jacobian, `h` and `M G` are the
     /// angle's alone; the joint rates, `c0` and the bias follow the rate.
     pub fn at_rate(&self, model: &Model, theta_dot: f64) -> Self {
-        let arm = &model.arm;
         let qd: [f64; N_JOINTS] = (self.g * theta_dot).into();
-        let qdd_v: [f64; N_JOINTS] = (self.h * (theta_dot * theta_dot)).into();
-        let passive = Vec3::from(passive_moments(arm, &self.frames.q, &qd));
-        let c0 = Vec3::from(inverse_dynamics(
-            arm,
-            &self.frames,
-            &qd,
-            &qdd_v,
-            &Vec3::zeros(),
-            true,
-        )) - passive;
-        let bias_nm = self.g.dot(&c0) - model.wheel.hand_mass_kg * arm.gravity().dot(&self.grip.tangent);
+        let (c0, bias_nm) = rate_terms(model, &self.frames, &self.grip, &self.g, &qd, &self.h, theta_dot);
         Self {
             theta_dot,
             qd,
@@ -300,4 +285,25 @@ impl ChainState {
             + potential_energy(&model.arm, &self.frames)
             - w.hand_mass_kg * model.arm.gravity().dot(&self.grip.position)
     }
+}
+
+/// The chain's terms that follow the wheel rate at a pose: `c0`, the arm's inverse
+/// dynamics at `thetadd = 0` (joint rates `qd = G thetadot`, accelerations
+/// `H thetadot^2`) less its passive joint moments, and the bias `G.c0 - m_hand g.p'`.
+fn rate_terms(
+    model: &Model,
+    frames: &ArmFrames,
+    grip: &GripPoint,
+    g: &Vec3,
+    qd: &[f64; N_JOINTS],
+    h: &Vec3,
+    theta_dot: f64,
+) -> (Vec3, f64) {
+    let arm = &model.arm;
+    let qdd_v: [f64; N_JOINTS] = (h * (theta_dot * theta_dot)).into();
+    // The passive joint moments act like gravity: on the arm, as functions of its state.
+    let passive = Vec3::from(passive_moments(arm, &frames.q, qd));
+    let c0 = Vec3::from(inverse_dynamics(arm, frames, qd, &qdd_v, &Vec3::zeros(), true)) - passive;
+    let bias_nm = g.dot(&c0) - model.wheel.hand_mass_kg * arm.gravity().dot(&grip.tangent);
+    (c0, bias_nm)
 }

@@ -105,15 +105,15 @@ impl<'m> Simulation<'m> {
         };
         // The hand must reach the rim at the grip before the run starts: refused here,
         // naming the parameter, rather than failing at the first step.
-        if let Err(e) = ChainKinematics::new(model, params.grip_rad(), 0.0, 0.0) {
-            return Err(HandwheelError::invalid(
+        let start = ChainKinematics::new(model, params.grip_rad(), 0.0, 0.0).map_err(|e| {
+            HandwheelError::invalid(
                 "grip_deg",
                 format!(
                     "{e} at this grip with the wheel centred ({} arm)",
                     params.arm.as_str()
                 ),
-            ));
-        }
+            )
+        })?;
         let substeps = substeps_per_interval(model, params, &reflex);
         let integration_dt = control_dt / substeps as f64;
         let car = model.bicycle.at_speed(params.speed_m_s);
@@ -136,8 +136,7 @@ impl<'m> Simulation<'m> {
         let plant = build_plant(model, params, &car, integration_dt);
         let column_kg_m2 = plant.steering_inertia_kg_m2();
         let moves = vec![0.0; c.mpc.control_horizon];
-        let chain = ChainState::with_column(model, column_kg_m2, params.grip_rad(), 0.0, 0.0)
-            .map_err(|e| chain_error(0.0, 0.0, params.grip_deg, e))?;
+        let chain = ChainState::from_kinematics(model, column_kg_m2, 0.0, 0.0, start);
         let geometry = MuscleGeometry::new(&model.muscles, &chain.frames, params.elbow_wrap);
         let config = RunConfig {
             params: *params,
