@@ -44,6 +44,18 @@ impl HandwheelError {
         }
     }
 
+    /// The text the command line prints after `error: `, and the Python package's
+    /// `ValueError` carries: for a bad parameter, its option, its name and what is wrong
+    /// (`--grip-deg (grip_deg): 200 is outside the allowed range [0, 180] deg`).
+    pub fn user_message(&self) -> String {
+        match self {
+            Self::InvalidParameter { field, message } => {
+                format!("{} ({field}): {message}", option_for_field(field))
+            }
+            other => other.to_string(),
+        }
+    }
+
     /// A numerical failure at simulated time `t_s` (s): [`Self::Numerical`].
     pub fn numerical(t_s: f64, cause: impl Into<String>) -> Self {
         Self::Numerical {
@@ -56,5 +68,15 @@ impl HandwheelError {
 impl From<std::io::Error> for HandwheelError {
     fn from(e: std::io::Error) -> Self {
         Self::Io(e.to_string())
+    }
+}
+
+/// The command-line option of an error's field: a run parameter's flag, or the field.
+pub fn option_for_field(field: &str) -> String {
+    match crate::sim::ParamSpec::find(field) {
+        Some(spec) => format!("--{}", spec.flag),
+        None if field == "params" => "--params".into(),
+        None if field == "posture" => "--posture".into(),
+        None => field.to_string(),
     }
 }

@@ -1,7 +1,8 @@
 //! `cargo xtask studio [-- SERVE OPTIONS]`: build the WASM viewer and start the studio.
 //! `cargo xtask test [-- CARGO TEST ARGS]`: install what the tests need if missing (Mesa's
 //! Vulkan driver, Debian's chromium, the wasm32 target, the wasm-bindgen CLI that matches
-//! the pinned crate, the browser test's npm packages), build the viewer, run every test.
+//! the pinned crate, the browser test's npm packages, the Python package's private venv),
+//! build the viewer and the Python wheel, run every test.
 //! `cargo xtask web`: only build the WASM viewer (its folder is printed).
 //!
 //! No dependencies: this must build before anything is installed.
@@ -76,7 +77,12 @@ fn cargo_path() -> String {
 /// scripts (ring's) track those, so with them every crate above such a script was built
 /// again between `cargo xtask test` and a plain `cargo clippy` or `cargo build`.
 fn cargo() -> Command {
-    let mut cmd = Command::new(cargo_path());
+    plain(Command::new(cargo_path()))
+}
+
+/// `cmd` without the variables `cargo run` set for xtask (see [`cargo`]): for the tools
+/// that run cargo themselves (maturin).
+fn plain(mut cmd: Command) -> Command {
     for (name, _) in std::env::vars_os() {
         let name = name.to_string_lossy();
         let set_by_cargo_run = name.starts_with("CARGO_PKG_")
@@ -276,14 +282,51 @@ fn ensure_npm() -> Result<PathBuf> {
     Ok(dir)
 }
 
+/// The Python package, built and installed for its tests: the private venv
+/// (`tools/python/venv.sh`: maturin, pytest, numpy, ...), then maturin builds the wheel from
+/// `python/` in the tests' profile and target folder (only `handwheel`'s `sweep` feature:
+/// no server, recordings or report) and pip installs it there. Returns the venv's python.
+fn python_package() -> Result<PathBuf> {
+    let venv_sh = root().join("tools/python/venv.sh");
+    let python = output(Command::new("bash").arg(&venv_sh))
+        .map(PathBuf::from)
+        .ok_or_else(|| format!("{} failed: could not make the Python venv", venv_sh.display()))?;
+    let bin = python.parent().ok_or("the venv's python has no folder")?;
+    let wheels = target_dir().join("wheels");
+    let _ = std::fs::remove_dir_all(&wheels);
+    run(plain(Command::new(bin.join("maturin")))
+        .current_dir(root().join("python"))
+        .env("CARGO", cargo_path())
+        .arg("build")
+        .arg("--interpreter")
+        .arg(&python)
+        .arg("--out")
+        .arg(&wheels))?;
+    let wheel = std::fs::read_dir(&wheels)
+        .map_err(|e| format!("{}: {e}", wheels.display()))?
+        .flatten()
+        .map(|e| e.path())
+        .find(|p| p.extension().is_some_and(|x| x == "whl"))
+        .ok_or("maturin wrote no wheel")?;
+    run(Command::new(&python)
+        .args(["-m", "pip", "install", "--quiet", "--disable-pip-version-check"])
+        .args(["--force-reinstall", "--no-deps"])
+        .arg(&wheel))?;
+    Ok(python)
+}
+
 fn test(cargo_test_args: &[String]) -> Result<()> {
     ensure_packages()?;
     let browser_tools = ensure_npm()?;
     let viewer = web()?;
+    let python = python_package()?;
+    // The extension module is tested by pytest (tests/python_package.rs), as installed:
+    // `cargo test` would only link it again, with every feature of `handwheel`.
     run(cargo()
         .current_dir(root())
-        .args(["test", "--workspace"])
+        .args(["test", "--workspace", "--exclude", "handwheel-python"])
         .args(cargo_test_args)
         .env("HANDWHEEL_VIEWER_DIR", &viewer)
-        .env("HANDWHEEL_BROWSER_TOOLS", &browser_tools))
+        .env("HANDWHEEL_BROWSER_TOOLS", &browser_tools)
+        .env("HANDWHEEL_PYTHON_PACKAGE", &python))
 }

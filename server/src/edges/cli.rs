@@ -11,8 +11,8 @@ use clap::{Parser, Subcommand};
 use crate::control::SharingSolver;
 use crate::edges::run_files::write_run;
 use crate::model::{ArmChoice, Model};
+use crate::sim::params::params_json;
 pub use crate::sim::params::RunOptions;
-use crate::sim::params::{params_json, ParamSpec};
 use crate::sim::{run, ParamsPatch, PlantKind, RunOutput, RunParams};
 use crate::HandwheelError;
 
@@ -219,16 +219,6 @@ fn by_kind(e: HandwheelError) -> CliError {
 
 type CliResult = Result<(), CliError>;
 
-/// The command-line option that sets a field, for error messages.
-pub fn option_for_field(field: &str) -> String {
-    match ParamSpec::find(field) {
-        Some(spec) => format!("--{}", spec.flag),
-        None if field == "params" => "--params".into(),
-        None if field == "posture" => "--posture".into(),
-        None => field.to_string(),
-    }
-}
-
 impl RunOptions {
     /// The parameters: defaults, then the --params file, then the options.
     pub fn to_params(&self, model: &Model) -> Result<RunParams, HandwheelError> {
@@ -254,12 +244,7 @@ impl RunOptions {
 
 /// Print an error as the command line does: the option that was wrong, then why.
 pub fn report_error(e: &HandwheelError) {
-    match e {
-        HandwheelError::InvalidParameter { field, message } => {
-            eprintln!("error: {} ({field}): {message}", option_for_field(field))
-        }
-        other => eprintln!("error: {other}"),
-    }
+    eprintln!("error: {}", e.user_message());
 }
 
 /// Write DIR/run.rrd: the same recording the server writes.

@@ -34,4 +34,4 @@ pub mod server;
 pub mod sweep_cli;
 pub mod tables;
 
-pub use run_files::write_run;
+pub use run_files::{summary_json, write_run};

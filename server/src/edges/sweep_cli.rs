@@ -10,7 +10,8 @@ use super::cli::RunOptions;
 use super::files::write_atomic;
 use crate::model::Model;
 use crate::sim::sweep::{
-    merge as merge_csv, parse_list, run_points, to_csv, Shard, SweepAxis, SweepIdentity, SweepSpec,
+    merge as merge_csv, parse_list, run_points, thread_pool, to_csv, Shard, SweepAxis, SweepIdentity,
+    SweepSpec,
 };
 use crate::HandwheelError;
 
@@ -48,14 +49,8 @@ fn spec(args: &SweepArgs) -> Result<SweepSpec, HandwheelError> {
         .map(|v| SweepAxis::parse(v))
         .collect::<Result<Vec<_>, _>>()?;
     let list = match &args.list {
-        None => Vec::new(),
-        Some(path) => {
-            if !axes.is_empty() {
-                return Err(HandwheelError::invalid(
-                    "list",
-                    "give either --vary or --list, not both",
-                ));
-            }
+        None => None,
+        Some(path) => Some({
             let text = std::fs::read_to_string(path).map_err(|e| {
                 HandwheelError::invalid("list", format!("cannot read {}: {e}", path.display()))
             })?;
@@ -65,16 +60,9 @@ fn spec(args: &SweepArgs) -> Result<SweepSpec, HandwheelError> {
                 }
                 other => other,
             })?
-        }
+        }),
     };
-    let spec = SweepSpec { base, axes, list };
-    if spec.is_empty() {
-        return Err(HandwheelError::invalid(
-            "vary",
-            "the sweep has no runs: give --vary NAME=... or --list FILE",
-        ));
-    }
-    Ok(spec)
+    SweepSpec::new(base, axes, list)
 }
 
 fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> {
@@ -89,15 +77,7 @@ fn run_sweep(model: &Model, args: &SweepArgs) -> Result<String, HandwheelError> 
     let all = spec.points(model, Shard::WHOLE)?;
     let identity = SweepIdentity::of(&all);
     let points: Vec<_> = all.into_iter().filter(|p| shard.contains(p.index)).collect();
-    if let Some(j) = args.jobs {
-        if j == 0 {
-            return Err(HandwheelError::invalid("jobs", "must be at least 1"));
-        }
-    }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.jobs.unwrap_or(0))
-        .build()
-        .map_err(|e| HandwheelError::Io(format!("thread pool: {e}")))?;
+    let pool = thread_pool(args.jobs)?;
     std::fs::create_dir_all(out_dir)
         .map_err(|e| HandwheelError::Io(format!("{}: {e}", out_dir.display())))?;
     let bar = ProgressBar::new(points.len() as u64);

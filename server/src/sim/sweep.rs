@@ -163,6 +163,34 @@ pub struct SweepPoint {
 }
 
 impl SweepSpec {
+    /// A sweep of `axes` (a grid) or of `list` (one run per object), each over `base`:
+    /// both at once, or a sweep without runs, is refused.
+    pub fn new(
+        base: ParamsPatch,
+        axes: Vec<SweepAxis>,
+        list: Option<Vec<Map<String, Value>>>,
+    ) -> Result<Self, HandwheelError> {
+        if !axes.is_empty() && list.is_some() {
+            return Err(HandwheelError::invalid(
+                "list",
+                "give either --vary or --list, not both",
+            ));
+        }
+        let no_runs = list.as_ref().is_some_and(Vec::is_empty);
+        let spec = Self {
+            base,
+            axes,
+            list: list.unwrap_or_default(),
+        };
+        if no_runs || spec.is_empty() {
+            return Err(HandwheelError::invalid(
+                "vary",
+                "the sweep has no runs: give --vary NAME=... or --list FILE",
+            ));
+        }
+        Ok(spec)
+    }
+
     /// Names of the swept parameters, in column order.
     pub fn columns(&self) -> Vec<String> {
         if self.list.is_empty() {
@@ -278,6 +306,17 @@ pub struct SweepRow {
     pub failure: Option<String>,
     /// The run's records and summary, if `keep_outputs` kept them.
     pub output: Option<super::RunOutput>,
+}
+
+/// A pool of `jobs` worker threads for [`run_points`] (`None`: every core); 0 is refused.
+pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, HandwheelError> {
+    if jobs == Some(0) {
+        return Err(HandwheelError::invalid("jobs", "must be at least 1"));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.unwrap_or(0))
+        .build()
+        .map_err(|e| HandwheelError::Io(format!("thread pool: {e}")))
 }
 
 /// Run `points` on every core; `keep_outputs` keeps each run's records (for its files).

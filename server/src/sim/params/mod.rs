@@ -80,6 +80,11 @@ pub fn param_names() -> String {
     PARAMS.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
 }
 
+/// The error for a non-finite value `v` of the numeric parameter `field`.
+pub fn not_finite(field: &str, v: f64) -> HandwheelError {
+    HandwheelError::invalid(field, format!("must be a finite number, got {v}"))
+}
+
 /// Every parameter's spec and default as JSON (`GET /api/params`, `handwheel params`):
 /// `{"numeric": [...], "choices": [...], "booleans": [...]}`. `max_duration_s` caps the
 /// range of `duration_s` where a server allows less than the model.
@@ -146,10 +151,7 @@ impl RunParams {
                 continue;
             };
             if !v.is_finite() {
-                return Err(HandwheelError::invalid(
-                    spec.name,
-                    format!("must be a finite number, got {v}"),
-                ));
+                return Err(not_finite(spec.name, v));
             }
             if v < range.min || v > range.max {
                 return Err(HandwheelError::invalid(
