@@ -25,6 +25,7 @@ pub mod bicycle;
 pub mod car;
 pub mod chain_table;
 pub mod closed_chain;
+pub mod external_plant;
 pub mod fiala_tyre;
 pub mod hill;
 pub mod kinematics;

@@ -51,11 +51,30 @@ pub trait Plant: Send {
     fn steering_inertia_kg_m2(&self) -> f64 {
         0.0
     }
+    /// The car's forward speed as measured (m/s), where an external vehicle reports it;
+    /// `None`: the run's constant `speed_m_s`.
+    fn measured_speed_m_s(&self) -> Option<f64> {
+        None
+    }
+    /// Take what the driver perceives of an external vehicle (the driver FMU's inputs). A
+    /// plant simulated here refuses: it has its own state.
+    fn perceive(&mut self, _inputs: &VehicleInputs) -> Result<(), HandwheelError> {
+        Err(HandwheelError::invalid(
+            "plant",
+            format!(
+                "the {} plant is simulated here; only an external vehicle takes inputs",
+                self.name()
+            ),
+        ))
+    }
 }
+
+pub use super::external_plant::{ExternalPlant, VehicleInputs};
 
 /// The `internal` plant: bicycle car + Eq. 2 wheel.
 #[derive(Debug, Clone)]
 pub struct InternalPlant {
+    car: BicycleParams,
     ad: Mat4,
     bd: Vec4,
     dt: f64,
@@ -71,6 +90,7 @@ impl InternalPlant {
     pub fn new(car: &BicycleParams, k_sw_nm_per_rad: f64, c_sw_nm_s_per_rad: f64, dt: f64) -> Self {
         let (ad, bd) = car.discrete(dt);
         Self {
+            car: *car,
             ad,
             bd,
             dt,
@@ -89,14 +109,16 @@ impl Plant for InternalPlant {
     }
 
     fn advance(&mut self, dt: f64, theta_start: f64, theta_end: f64) {
-        debug_assert!(
-            (dt - self.dt).abs() < 1e-12,
-            "InternalPlant is discretised for dt = {}",
-            self.dt
-        );
         // The wheel angle's mean over the step, held: exact for a linear ramp to O(dt^2).
         let u = 0.5 * (theta_start + theta_end);
-        self.state = self.ad * self.state + self.bd * u;
+        if dt == self.dt {
+            self.state = self.ad * self.state + self.bd * u;
+        } else {
+            // A step of another length (the last of a partial interval): its own exact
+            // discretisation.
+            let (ad, bd) = self.car.discrete(dt);
+            self.state = ad * self.state + bd * u;
+        }
         self.x_m += self.speed_m_s * dt;
     }
 

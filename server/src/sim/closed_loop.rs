@@ -62,6 +62,12 @@ struct LoopState {
     next_move: usize,
     /// The pose of the last full chain (the inverse kinematics' start for the next).
     last_q: Option<[f64; N_JOINTS]>,
+    /// Time integrated into the current interval (s): 0 at an interval's start; between 0
+    /// and the interval only while [`Simulation::advance_to`] stops inside one.
+    phase_s: f64,
+    /// Whether the current interval's command has been computed (its record taken) and
+    /// the interval is not finished.
+    in_interval: bool,
 }
 
 /// The controllers, solvers, plant and buffers, built once.
@@ -84,6 +90,25 @@ struct Workspace {
 impl<'m> Simulation<'m> {
     /// A run of `params` on `model`: every solver and buffer built here, once.
     pub fn new(model: &'m Model, params: &RunParams) -> Result<Self, HandwheelError> {
+        Self::build(model, params, None)
+    }
+
+    /// A run of `params` steering `plant` instead of the one `params.plant` names: an
+    /// [`crate::model::plant::ExternalPlant`] for the driver FMU, whose vehicle is
+    /// simulated elsewhere and perceived through [`Self::perceive`].
+    pub fn with_plant(
+        model: &'m Model,
+        params: &RunParams,
+        plant: Box<dyn Plant>,
+    ) -> Result<Self, HandwheelError> {
+        Self::build(model, params, Some(plant))
+    }
+
+    fn build(
+        model: &'m Model,
+        params: &RunParams,
+        plant: Option<Box<dyn Plant>>,
+    ) -> Result<Self, HandwheelError> {
         params.validate()?;
         let c = &model.control;
         let control_dt = c.timing.control_interval_s;
@@ -133,7 +158,7 @@ impl<'m> Simulation<'m> {
             params.w2,
         ));
         let force_sharing = ForceSharing::new(ForceSharingConfig::from_model(model));
-        let plant = build_plant(model, params, &car, integration_dt);
+        let plant = plant.unwrap_or_else(|| build_plant(model, params, &car, integration_dt));
         let column_kg_m2 = plant.steering_inertia_kg_m2();
         let moves = vec![0.0; c.mpc.control_horizon];
         let chain = ChainState::from_kinematics(model, column_kg_m2, 0.0, 0.0, start);
@@ -157,6 +182,8 @@ impl<'m> Simulation<'m> {
             tau_ref_nm: [0.0; N_JOINTS],
             next_move: moves.len(),
             last_q: None,
+            phase_s: 0.0,
+            in_interval: false,
         };
         let work = Workspace {
             mpc,
@@ -214,9 +241,44 @@ impl<'m> Simulation<'m> {
         &self.config.params
     }
 
-    /// Simulated time at the start of the next step (s).
+    /// Simulated time at the start of the next step (s): the current interval's start.
     pub fn time_s(&self) -> f64 {
         self.state.step_index as f64 * self.config.control_dt
+    }
+
+    /// Simulated time reached (s): [`Self::time_s`] plus what [`Self::advance_to`] has
+    /// integrated of the current interval.
+    pub fn now_s(&self) -> f64 {
+        self.time_s() + self.state.phase_s
+    }
+
+    /// The wheel's angle (rad) and rate (rad/s) now.
+    pub fn wheel(&self) -> (f64, f64) {
+        (self.state.theta, self.state.theta_dot)
+    }
+
+    /// The control interval (s): one record, one solve of each sharing problem.
+    pub fn control_interval_s(&self) -> f64 {
+        self.config.control_dt
+    }
+
+    /// The hands' torque on the wheel in `record` (N m), positive towards a positive wheel
+    /// angle: from the wheel's own equation `I_w theta_ddot = T_hands + T_steer`, with
+    /// `I_w` the wheel's, the hand's riding on the rim and the plant's column
+    /// ([`crate::model::WheelModel::inertia_with_hand_and_column_kg_m2`]). The hand's
+    /// weight on the rim counts as the hands'.
+    pub fn hand_torque_nm(&self, record: &StepRecord) -> f64 {
+        let i_w = self
+            .model
+            .wheel
+            .inertia_with_hand_and_column_kg_m2(self.config.column_kg_m2);
+        i_w * record.theta_ddot_rad_s2 - record.steer_torque_nm
+    }
+
+    /// Take what the driver perceives of an external vehicle now (the plant of
+    /// [`Self::with_plant`]); a simulated plant refuses.
+    pub fn perceive(&mut self, inputs: &crate::model::plant::VehicleInputs) -> Result<(), HandwheelError> {
+        self.work.plant.perceive(inputs)
     }
 
     /// The integration step the run takes (s): `integration_step_s`, or shorter where the
@@ -263,7 +325,11 @@ impl<'m> Simulation<'m> {
         if st.next_move >= cfg.params.mpc_apply_moves {
             let x0 = work.plant.mpc_state();
             let x_now = work.plant.pose().x_m;
-            let step_m = cfg.params.speed_m_s * cfg.control_dt;
+            // The preview advances by the distance driven per interval: at the measured
+            // speed of an external vehicle, else the run's (the MPC's model is linearised at
+            // `speed_m_s` either way).
+            let speed = work.plant.measured_speed_m_s().unwrap_or(cfg.params.speed_m_s);
+            let step_m = speed * cfg.control_dt;
             cfg.manoeuvre
                 .fill_preview(x_now + step_m, step_m, work.mpc.preview_mut());
             let moves = work.mpc.solve(&x0);
@@ -285,19 +351,74 @@ impl<'m> Simulation<'m> {
     /// the record, then the forward dynamics over the interval.
     pub fn step(&mut self) -> Result<StepRecord, HandwheelError> {
         let t = self.time_s();
-        self.update_command();
-        self.update_desired_lengths(t)?;
-        self.share(t)?;
-        let record = self.record(t)?;
-        self.integrate(t)?;
-        if let Some(h) = &mut self.work.command.hill {
-            h.activations.advance_interval();
+        if self.state.in_interval {
+            return Err(HandwheelError::invalid(
+                "step",
+                format!("the interval at t = {t:.3} s was begun by advance_to; finish it there"),
+            ));
         }
-        self.state.step_index += 1;
+        let record = self.begin_interval(t)?;
+        self.integrate(t, 0.0, self.config.control_dt)?;
+        self.finish_interval();
         if !record.is_finite() {
             return Err(HandwheelError::numerical(t, "a signal became non-finite"));
         }
         Ok(record)
+    }
+
+    /// Advance to time `t_end` (s), which may fall inside a control interval (a
+    /// co-simulation's communication step of 1 to 10 ms): each interval that starts on the
+    /// way computes its command and hands its record to `on_record`; the integration then
+    /// stops at `t_end`, in steps of at most the run's integration step. Whole intervals
+    /// give exactly [`Self::step`]'s results.
+    pub fn advance_to(
+        &mut self,
+        t_end: f64,
+        on_record: &mut dyn FnMut(&StepRecord),
+    ) -> Result<(), HandwheelError> {
+        let dt = self.config.control_dt;
+        loop {
+            let start = self.time_s();
+            let phase = self.state.phase_s;
+            let remaining = t_end - (start + phase);
+            if remaining <= TIME_EPS_S {
+                return Ok(());
+            }
+            if !self.state.in_interval {
+                let record = self.begin_interval(start)?;
+                if !record.is_finite() {
+                    return Err(HandwheelError::numerical(start, "a signal became non-finite"));
+                }
+                on_record(&record);
+                self.state.in_interval = true;
+            }
+            let to = (phase + remaining).min(dt);
+            let to = if dt - to <= TIME_EPS_S { dt } else { to };
+            self.integrate(start, phase, to)?;
+            self.state.phase_s = to;
+            if to == dt {
+                self.finish_interval();
+            }
+        }
+    }
+
+    /// The stages at an interval's start: the MPC's command, the reflex's reference
+    /// lengths, torque sharing, force sharing; returns the interval's record.
+    fn begin_interval(&mut self, t: f64) -> Result<StepRecord, HandwheelError> {
+        self.update_command();
+        self.update_desired_lengths(t)?;
+        self.share(t)?;
+        self.record(t)
+    }
+
+    /// The interval is integrated: the activations' interval ends, the next begins.
+    fn finish_interval(&mut self) {
+        if let Some(h) = &mut self.work.command.hill {
+            h.activations.advance_interval();
+        }
+        self.state.step_index += 1;
+        self.state.phase_s = 0.0;
+        self.state.in_interval = false;
     }
 
     /// Torque sharing on the internal model, then force sharing: the interval's muscle
@@ -365,12 +486,19 @@ impl<'m> Simulation<'m> {
         Ok(())
     }
 
-    /// Forward dynamics of wheel, arm and plant over the interval that starts at `t`.
-    fn integrate(&mut self, t: f64) -> Result<(), HandwheelError> {
+    /// Forward dynamics of wheel, arm and plant over the interval that starts at `t`, from
+    /// `from` to `to` after its start (s): the run's substeps for the whole interval, else
+    /// as many equal steps of at most the integration step as the span needs.
+    fn integrate(&mut self, t: f64, from: f64, to: f64) -> Result<(), HandwheelError> {
         let (cfg, st, work) = (&self.config, &mut self.state, &mut self.work);
-        let h = cfg.integration_dt;
-        for k in 0..cfg.substeps {
-            let dt0 = k as f64 * h;
+        let (n, h) = if from == 0.0 && to == cfg.control_dt {
+            (cfg.substeps, cfg.integration_dt)
+        } else {
+            let n = ((to - from) / cfg.integration_dt - 1e-9).ceil().max(1.0) as usize;
+            (n, (to - from) / n as f64)
+        };
+        for k in 0..n {
+            let dt0 = from + k as f64 * h;
             let mut stage = Stage {
                 model: self.model,
                 config: cfg,
@@ -445,6 +573,10 @@ impl<'m> Simulation<'m> {
         })
     }
 }
+
+/// Times closer than this are the same instant (s): a communication step that ends within
+/// it of an interval's end finishes the interval.
+const TIME_EPS_S: f64 = 1e-9;
 
 /// The largest `|lambda h|` the integration allows for the stretch reflex's fastest mode:
 /// well inside RK4's stability region (2.78 on the negative real axis), and accurate.
