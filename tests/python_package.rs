@@ -1,8 +1,10 @@
-//! The Python package (`python/`), as a user gets it: the wheel that `cargo xtask test`
-//! builds with maturin and installs into its private venv (`HANDWHEEL_PYTHON_PACKAGE`
-//! names that venv's python; without it this test fails and says so). pytest runs
-//! `python/tests`, where every result is compared with the real `handwheel` binary's
-//! files: runs, sweeps, exports, the parameter table and the error messages.
+//! The Python package (`python/`) and the FMUs, as a user gets them: the wheel that
+//! `cargo xtask test` builds with maturin and installs into its private venv
+//! (`HANDWHEEL_PYTHON_PACKAGE` names that venv's python; without it this test fails and
+//! says so), and the FMU library it builds beside the binary. pytest runs `python/tests`,
+//! where every result is compared with the real `handwheel` binary's files (runs, sweeps,
+//! exports, the parameter table, the error messages), and fmpy imports, validates and
+//! simulates the FMUs that the binary's `export-fmu` writes.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;

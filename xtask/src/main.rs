@@ -2,7 +2,7 @@
 //! `cargo xtask test [-- CARGO TEST ARGS]`: install what the tests need if missing (Mesa's
 //! Vulkan driver, Debian's chromium, the wasm32 target, the wasm-bindgen CLI that matches
 //! the pinned crate, the browser test's npm packages, the Python package's private venv),
-//! build the viewer and the Python wheel, run every test.
+//! build the viewer, the Python wheel and the FMU library, run every test.
 //! `cargo xtask web`: only build the WASM viewer (its folder is printed).
 //!
 //! No dependencies: this must build before anything is installed.
@@ -320,11 +320,22 @@ fn test(cargo_test_args: &[String]) -> Result<()> {
     let browser_tools = ensure_npm()?;
     let viewer = web()?;
     let python = python_package()?;
-    // The extension module is tested by pytest (tests/python_package.rs), as installed:
-    // `cargo test` would only link it again, with every feature of `handwheel`.
+    // The FMU's library, beside the `handwheel` binary that `export-fmu` takes it from
+    // (target/debug/), with the features of the wheel's build (nothing is compiled twice).
+    run(cargo().current_dir(root()).args(["build", "-p", "handwheel-fmu"]))?;
+    // The extension module and the FMU library are tested by pytest and fmpy
+    // (tests/python_package.rs), as a user gets them: `cargo test` would only link them
+    // again, with every feature of `handwheel`.
     run(cargo()
         .current_dir(root())
-        .args(["test", "--workspace", "--exclude", "handwheel-python"])
+        .args([
+            "test",
+            "--workspace",
+            "--exclude",
+            "handwheel-python",
+            "--exclude",
+            "handwheel-fmu",
+        ])
         .args(cargo_test_args)
         .env("HANDWHEEL_VIEWER_DIR", &viewer)
         .env("HANDWHEEL_BROWSER_TOOLS", &browser_tools)

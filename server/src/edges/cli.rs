@@ -59,6 +59,24 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Write the driver as an FMI 2.0 co-simulation FMU for linux64 (--closed-loop: driver
+    /// and car together). Its parameters start at the run options' values.
+    #[command(name = "export-fmu", allow_negative_numbers = true)]
+    ExportFmu {
+        /// The run's parameters (the FMU's parameters start at them).
+        #[command(flatten)]
+        options: RunOptions,
+        /// Driver and car together (no inputs; outputs are timeseries.csv's columns).
+        #[arg(long)]
+        closed_loop: bool,
+        /// The FMU's shared library (the `handwheel-fmu` crate's cdylib); by default
+        /// libhandwheel_driver.so beside this executable.
+        #[arg(long, env = "HANDWHEEL_FMU_LIBRARY")]
+        library: Option<PathBuf>,
+        /// The .fmu file to write.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Run the paper's cases and write its Figs. 6-11 (PNG) and its claims beside
     /// handwheel's numbers (report.md, report.html, report.json) to --out.
     #[cfg(feature = "report")]
@@ -459,6 +477,66 @@ fn export_opensim_command(model: &Model, options: &RunOptions, out: &Path) -> Cl
     finish(&output)
 }
 
+/// The FMU's library: `--library`, else libhandwheel_driver.so beside this executable
+/// (where `cargo build` puts both).
+fn fmu_library(library: Option<PathBuf>) -> Result<(PathBuf, Vec<u8>), CliError> {
+    let path = match library {
+        Some(p) => p,
+        None => std::env::current_exe()
+            .map_err(|e| failed(HandwheelError::Io(format!("this executable's path: {e}"))))?
+            .with_file_name("libhandwheel_driver.so"),
+    };
+    let bytes = std::fs::read(&path).map_err(|e| {
+        bad(HandwheelError::invalid(
+            "library",
+            format!(
+                "cannot read the FMU library {}: {e} (`cargo build -p handwheel-fmu` builds it)",
+                path.display()
+            ),
+        ))
+    })?;
+    if !bytes.starts_with(b"\x7fELF") {
+        return Err(bad(HandwheelError::invalid(
+            "library",
+            format!("{} is not a shared library (ELF)", path.display()),
+        )));
+    }
+    Ok((path, bytes))
+}
+
+fn export_fmu_command(
+    model: &Model,
+    options: &RunOptions,
+    closed_loop: bool,
+    library: Option<PathBuf>,
+    out: &Path,
+) -> CliResult {
+    use crate::edges::fmu::{variables, write_fmu, FmuMode};
+    let params = options.to_params(model).map_err(bad)?;
+    let mode = if closed_loop {
+        FmuMode::ClosedLoop
+    } else {
+        FmuMode::Driver
+    };
+    // The FMU must start: refused here, not in the importer.
+    crate::sim::Simulation::new(model.for_arm(params.arm).map_err(bad)?, &params).map_err(bad)?;
+    let (lib_path, lib) = fmu_library(library)?;
+    write_fmu(model, &params, mode, &lib, out).map_err(failed)?;
+    let vars = variables(model.for_arm(params.arm).map_err(failed)?, mode);
+    let count = |c: &str| vars.iter().filter(|v| v.causality() == c).count();
+    println!(
+        "{} FMU (FMI 2.0 co-simulation, linux64, {} arm): {} parameters, {} inputs, {} outputs, library {} -> {}",
+        mode.name(),
+        params.arm.as_str(),
+        count("parameter"),
+        count("input"),
+        count("output"),
+        lib_path.display(),
+        out.display()
+    );
+    Ok(())
+}
+
 fn run_command(model: &Model, options: &RunOptions, out: &Path, rrd: bool) -> CliResult {
     let output = run_options(model, options)?;
     let model = model_of(model, &output)?;
@@ -584,6 +662,12 @@ fn dispatch(model: &Model, command: Command) -> CliResult {
             static_optimization_command(model, arm, &job)
         }
         Command::ExportOpensim { options, out } => export_opensim_command(model, &options, &out),
+        Command::ExportFmu {
+            options,
+            closed_loop,
+            library,
+            out,
+        } => export_fmu_command(model, &options, closed_loop, library, &out),
         Command::Run { options, out, rrd } => run_command(model, &options, &out, rrd),
     }
 }

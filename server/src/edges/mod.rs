@@ -2,6 +2,8 @@
 //!
 //! - [`csv`]: `timeseries.csv` (docs/design.md: one row per 10 ms, exact header);
 //! - [`files`]: atomic writes (temporary name, then rename);
+//! - [`fmu`]: `export-fmu`, the driver as an FMI 2.0 co-simulation FMU, and the FMU's
+//!   instance logic;
 //! - [`opensim`]: `export-opensim`, the run as OpenSim 4 model and data files;
 //! - [`protocol`]: the WebSocket messages shared with the viewer;
 //! - [`recording`]: Rerun recordings, written and read back (feature `recording`), with
@@ -17,6 +19,7 @@
 pub mod cli;
 pub mod csv;
 pub mod files;
+pub mod fmu;
 pub mod opensim;
 pub mod protocol;
 #[cfg(feature = "recording")]

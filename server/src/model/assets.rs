@@ -13,6 +13,22 @@ pub const BICYCLE_TOML: &str = include_str!("../../../assets/model/bicycle.toml"
 pub const CONTROL_TOML: &str = include_str!("../../../assets/model/control.toml");
 pub const MANOEUVRES_TOML: &str = include_str!("../../../assets/model/manoeuvres.toml");
 
+/// Every model data file embedded in the library, as (its path under `assets/model/`, its
+/// text): what an FMU ships in `resources/model/` and checks again when it loads.
+pub fn embedded_files() -> [(&'static str, &'static str); 9] {
+    [
+        ("arm.toml", ARM_TOML),
+        ("muscles.toml", MUSCLES_TOML),
+        ("wheel.toml", WHEEL_TOML),
+        ("bicycle.toml", BICYCLE_TOML),
+        ("control.toml", CONTROL_TOML),
+        ("manoeuvres.toml", MANOEUVRES_TOML),
+        ("car.toml", super::car::CAR_TOML),
+        (super::anatomy::data::FILE, super::anatomy::data::TEXT),
+        (super::anatomy::posture::FILE, super::anatomy::posture::TEXT),
+    ]
+}
+
 pub fn parse<T: for<'de> Deserialize<'de>>(file: &str, text: &str) -> Result<T, HandwheelError> {
     toml::from_str(text).map_err(|e| HandwheelError::Asset {
         file: file.to_string(),

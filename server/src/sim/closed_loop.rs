@@ -384,13 +384,8 @@ impl<'m> Simulation<'m> {
             if remaining <= TIME_EPS_S {
                 return Ok(());
             }
-            if !self.state.in_interval {
-                let record = self.begin_interval(start)?;
-                if !record.is_finite() {
-                    return Err(HandwheelError::numerical(start, "a signal became non-finite"));
-                }
+            if let Some(record) = self.start_interval()? {
                 on_record(&record);
-                self.state.in_interval = true;
             }
             let to = (phase + remaining).min(dt);
             let to = if dt - to <= TIME_EPS_S { dt } else { to };
@@ -400,6 +395,23 @@ impl<'m> Simulation<'m> {
                 self.finish_interval();
             }
         }
+    }
+
+    /// Compute the current interval's command now, with the plant as it is, if it has not
+    /// been computed: its record, or `None` if the interval had begun. ([`Self::advance_to`]
+    /// calls it on its way; the driver FMU calls it when it is initialised, so that its
+    /// first outputs are the first interval's.)
+    pub fn start_interval(&mut self) -> Result<Option<StepRecord>, HandwheelError> {
+        if self.state.in_interval {
+            return Ok(None);
+        }
+        let start = self.time_s();
+        let record = self.begin_interval(start)?;
+        if !record.is_finite() {
+            return Err(HandwheelError::numerical(start, "a signal became non-finite"));
+        }
+        self.state.in_interval = true;
+        Ok(Some(record))
     }
 
     /// The stages at an interval's start: the MPC's command, the reflex's reference

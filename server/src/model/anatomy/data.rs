@@ -11,7 +11,7 @@ use crate::HandwheelError;
 
 /// The file's name, for messages.
 pub(crate) const FILE: &str = "anatomical/mobl_arms.toml";
-const TEXT: &str = include_str!("../../../../assets/model/anatomical/mobl_arms.toml");
+pub(crate) const TEXT: &str = include_str!("../../../../assets/model/anatomical/mobl_arms.toml");
 
 #[derive(Debug, Clone, Deserialize)]
 pub(crate) struct MoblFile {

@@ -13,8 +13,8 @@ use crate::model::assets;
 use crate::model::wheel::WheelModel;
 use crate::HandwheelError;
 
-const FILE: &str = "anatomical/posture.toml";
-const TEXT: &str = include_str!("../../../../assets/model/anatomical/posture.toml");
+pub(crate) const FILE: &str = "anatomical/posture.toml";
+pub(crate) const TEXT: &str = include_str!("../../../../assets/model/anatomical/posture.toml");
 
 /// posture.toml, as written (mm, deg).
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq)]
