@@ -22,7 +22,7 @@ use handwheel::HandwheelError;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyInt, PyList, PyString};
+use pyo3::types::{PyBool, PyBytes, PyDict, PyFloat, PyList, PyString};
 use serde_json::{Map, Value};
 
 create_exception!(
@@ -54,37 +54,31 @@ fn to_py(e: HandwheelError) -> PyErr {
     }
 }
 
-/// A Python value as the JSON the parameters are read from: bool, int, float (finite) or
+/// A Python value as the JSON the parameters are read from: bool, int (or anything with
+/// `__index__`, e.g. numpy's integers), float (finite; or anything with `__float__`) or
 /// str; `field` names it in the error.
 fn to_json(field: &str, v: &Bound<'_, PyAny>) -> Result<Value, HandwheelError> {
-    if v.is_instance_of::<PyBool>() {
-        return Ok(Value::Bool(v.extract::<bool>().unwrap_or(false)));
-    }
-    if v.is_instance_of::<PyInt>() {
-        if let Ok(i) = v.extract::<i64>() {
-            return Ok(Value::from(i));
-        }
-    }
-    if v.is_instance_of::<PyFloat>() || v.is_instance_of::<PyInt>() {
-        let x: f64 = v
-            .extract()
-            .map_err(|_| HandwheelError::invalid(field, "must be a number"))?;
-        return if x.is_finite() {
+    let finite = |x: f64| {
+        if x.is_finite() {
             Ok(Value::from(x))
         } else {
             Err(not_finite(field, x))
-        };
+        }
+    };
+    if v.is_instance_of::<PyBool>() {
+        return Ok(Value::Bool(v.extract::<bool>().unwrap_or(false)));
     }
     if v.is_instance_of::<PyString>() {
         return Ok(Value::String(v.extract::<String>().unwrap_or_default()));
     }
-    // numpy scalars and other numbers: anything with __float__.
+    if v.is_instance_of::<PyFloat>() {
+        return finite(v.extract::<f64>().unwrap_or(f64::NAN));
+    }
+    if let Ok(i) = v.extract::<i64>() {
+        return Ok(Value::from(i));
+    }
     if let Ok(x) = v.extract::<f64>() {
-        return if x.is_finite() {
-            Ok(Value::from(x))
-        } else {
-            Err(not_finite(field, x))
-        };
+        return finite(x);
     }
     let type_name = v
         .get_type()
@@ -191,15 +185,18 @@ fn axis_of(name: &str, values: &Bound<'_, PyAny>) -> Result<SweepAxis, Handwheel
     if let Ok(text) = values.extract::<String>() {
         return SweepAxis::parse(&format!("{name}={text}"));
     }
-    let list = values.cast::<PyList>().map_err(|_| {
+    // Any sequence: a list, a tuple, a numpy array.
+    let items = values.try_iter().map_err(|_| {
         HandwheelError::invalid(
             name,
-            "a swept parameter takes a list of values or a \"START:STOP:COUNT\" text",
+            "a swept parameter takes a sequence of values or a \"START:STOP:COUNT\" text",
         )
     })?;
-    let values = list
-        .iter()
-        .map(|v| to_json(name, &v))
+    let values = items
+        .map(|v| {
+            v.map_err(|e| HandwheelError::invalid(name, e.to_string()))
+                .and_then(|v| to_json(name, &v))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     Ok(SweepAxis {
         name: name.to_string(),

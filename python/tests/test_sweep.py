@@ -57,3 +57,13 @@ def test_a_sweep_is_a_dataframe_on_request():
     assert isinstance(df, pd.DataFrame)
     assert list(df["kp"]) == [0.5, 1.0]
     assert df["steps"].tolist() == [100.0, 100.0]
+
+
+def test_numpy_values_sweep_as_lists_do():
+    grid = handwheel.sweep(vary={"grip_deg": np.linspace(30, 90, 3), "mpc_apply_moves": np.array([1, 2])},
+                           duration_s=np.float64(1.0))
+    listed = handwheel.sweep(vary={"grip_deg": [30.0, 60.0, 90.0], "mpc_apply_moves": [1, 2]}, duration_s=1.0)
+    for c in ["grip_deg", "mpc_apply_moves", "peak_tau_elbow_nm", "rms_lateral_error_m"]:
+        np.testing.assert_array_equal(grid[c], listed[c], err_msg=c)
+    r = handwheel.run(mpc_apply_moves=np.int64(2), duration_s=1.0)
+    assert r.summary["params"]["mpc_apply_moves"] == 2
