@@ -61,6 +61,8 @@ struct Component {
     inner: FmuInstance,
     /// What the last fmi2GetString returned (valid until the next call).
     strings: Vec<CString>,
+    /// A call panicked: the instance may be half-updated, so only freeing remains.
+    poisoned: bool,
 }
 
 impl Component {
@@ -114,9 +116,18 @@ where
     // SAFETY: `c` is a Component that fmi2Instantiate leaked and fmi2FreeInstance frees;
     // the importer calls one function of an instance at a time (FMI 2.0, sec. 2.1.3).
     let comp = unsafe { &mut *(c as *mut Component) };
+    if comp.poisoned {
+        comp.log(
+            FATAL,
+            "logStatusFatal",
+            "an earlier call failed inside the FMU; only fmi2FreeInstance remains",
+        );
+        return FATAL;
+    }
     match catch_unwind(AssertUnwindSafe(|| f(comp))) {
         Ok(s) => s,
         Err(_) => {
+            comp.poisoned = true;
             comp.log(
                 FATAL,
                 "logStatusFatal",
@@ -216,6 +227,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             guid: guid.to_string(),
             inner,
             strings: Vec::new(),
+            poisoned: false,
         })) as *mut c_void
     });
     result.unwrap_or(std::ptr::null_mut())
@@ -275,7 +287,10 @@ pub extern "C" fn fmi2ExitInitializationMode(c: *mut c_void) -> Fmi2Status {
 
 #[no_mangle]
 pub extern "C" fn fmi2Terminate(c: *mut c_void) -> Fmi2Status {
-    with(c, |_| OK)
+    with(c, |comp| {
+        comp.inner.terminate();
+        OK
+    })
 }
 
 #[no_mangle]
@@ -310,7 +325,41 @@ unsafe fn slices<'a, T>(vr: *const c_uint, n: usize, values: *mut T) -> Option<(
     })
 }
 
-/// Get or set each of `n` variables with `f`; the first error is logged and returned.
+/// Set each of `n` variables from the importer's const array with `f`; the first error is
+/// logged and returned.
+fn each_in<T: Copy>(
+    c: *mut c_void,
+    vr: *const c_uint,
+    n: usize,
+    values: *const T,
+    mut f: impl FnMut(&mut Component, c_uint, T) -> Result<(), HandwheelError>,
+) -> Fmi2Status {
+    with(c, |comp| {
+        if n == 0 {
+            return OK;
+        }
+        if vr.is_null() || values.is_null() {
+            comp.log(ERROR, "logStatusError", "null value-reference or value array");
+            return ERROR;
+        }
+        // SAFETY: the importer's arrays of n elements each (FMI 2.0, sec. 2.1.7), read only.
+        let (vrs, vals) = unsafe {
+            (
+                std::slice::from_raw_parts(vr, n),
+                std::slice::from_raw_parts(values, n),
+            )
+        };
+        for (r, v) in vrs.iter().zip(vals) {
+            if let Err(e) = f(comp, *r, *v) {
+                return comp.status(Err(e));
+            }
+        }
+        OK
+    })
+}
+
+/// Get each of `n` variables into the importer's array with `f`; the first error is logged
+/// and returned.
 fn each<T>(
     c: *mut c_void,
     vr: *const c_uint,
@@ -389,9 +438,7 @@ pub extern "C" fn fmi2GetString(
 
 #[no_mangle]
 pub extern "C" fn fmi2SetReal(c: *mut c_void, vr: *const c_uint, n: usize, value: *const f64) -> Fmi2Status {
-    each(c, vr, n, value as *mut f64, |comp, r, v| {
-        comp.inner.set_real(r, *v)
-    })
+    each_in(c, vr, n, value, |comp, r, v| comp.inner.set_real(r, v))
 }
 
 #[no_mangle]
@@ -401,9 +448,7 @@ pub extern "C" fn fmi2SetInteger(
     n: usize,
     value: *const c_int,
 ) -> Fmi2Status {
-    each(c, vr, n, value as *mut c_int, |comp, r, v| {
-        comp.inner.set_integer(r, *v)
-    })
+    each_in(c, vr, n, value, |comp, r, v| comp.inner.set_integer(r, v))
 }
 
 #[no_mangle]
@@ -413,9 +458,7 @@ pub extern "C" fn fmi2SetBoolean(
     n: usize,
     value: *const c_int,
 ) -> Fmi2Status {
-    each(c, vr, n, value as *mut c_int, |comp, r, v| {
-        comp.inner.set_boolean(r, *v != 0)
-    })
+    each_in(c, vr, n, value, |comp, r, v| comp.inner.set_boolean(r, v != 0))
 }
 
 #[no_mangle]
@@ -425,9 +468,9 @@ pub extern "C" fn fmi2SetString(
     n: usize,
     value: *const *const c_char,
 ) -> Fmi2Status {
-    each(c, vr, n, value as *mut *const c_char, |comp, r, v| {
+    each_in(c, vr, n, value, |comp, r, v| {
         // SAFETY: a NUL-terminated string from the importer.
-        let s = unsafe { text(*v) }
+        let s = unsafe { text(v) }
             .ok_or_else(|| HandwheelError::invalid("fmi2SetString", "a null or non-UTF-8 string"))?;
         comp.inner.set_string(r, s)
     })

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
@@ -41,8 +41,8 @@ __all__ = [
     "sweep",
 ]
 
-#: A parameter's value: a number, a choice's name, or a bool.
-ParamValue = Union[float, int, str, bool]
+#: A parameter's value: a number (numpy's scalars too), a choice's name, or a bool.
+ParamValue = Union[float, int, str, bool, np.generic, None]
 
 
 def params() -> Dict[str, List[Dict[str, Any]]]:
@@ -142,7 +142,7 @@ def export_opensim(dir: Union[str, "os.PathLike[str]"], **params: ParamValue) ->
 
 
 def sweep(
-    vary: Optional[Mapping[str, Union[Sequence[ParamValue], str]]] = None,
+    vary: Optional[Mapping[str, Union[Iterable[ParamValue], str]]] = None,
     runs: Optional[Sequence[Mapping[str, ParamValue]]] = None,
     jobs: Optional[int] = None,
     as_frame: bool = False,
@@ -251,10 +251,15 @@ class Simulation:
         None when the run is done.
 
         Raises:
-            SimulationError: a numerical failure (with ``t_s``); the rows before it stay in
-                ``timeseries``.
+            SimulationError: a numerical failure, with ``t_s`` and ``result`` (the rows before
+                it, also still in ``timeseries``).
         """
-        row = self._sim.step()
+        try:
+            row = self._sim.step()
+        except SimulationError as err:
+            # as handwheel.run's: the rows before the failure
+            err.result = RunResult({}, self.timeseries, str(err), getattr(err, "t_s", None))
+            raise
         if row is None:
             return None
         self._rows.append(row)
@@ -262,7 +267,9 @@ class Simulation:
 
     @property
     def timeseries(self) -> Dict[str, np.ndarray]:
-        """Every row stepped so far, as ``RunResult.timeseries``."""
-        table = np.array(self._rows, dtype=np.float64).reshape(len(self._rows), len(self._columns))
+        """Every row stepped so far, as ``RunResult.timeseries`` (in time order, whichever
+        threads stepped)."""
+        rows = sorted(self._rows, key=lambda r: r[0])
+        table = np.array(rows, dtype=np.float64).reshape(len(rows), len(self._columns))
         return {c: np.ascontiguousarray(table[:, i]) for i, c in enumerate(self._columns)}
 

@@ -65,8 +65,16 @@ fn to_json(field: &str, v: &Bound<'_, PyAny>) -> Result<Value, HandwheelError> {
             Err(not_finite(field, x))
         }
     };
-    if v.is_instance_of::<PyBool>() {
-        return Ok(Value::Bool(v.extract::<bool>().unwrap_or(false)));
+    let type_name = v
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "?".into());
+    // Python's bool, or numpy's (which is no int subclass)
+    if v.is_instance_of::<PyBool>() || type_name == "bool_" || type_name == "bool" {
+        if let Ok(b) = v.extract::<bool>() {
+            return Ok(Value::Bool(b));
+        }
     }
     if v.is_instance_of::<PyString>() {
         return Ok(Value::String(v.extract::<String>().unwrap_or_default()));
@@ -80,11 +88,6 @@ fn to_json(field: &str, v: &Bound<'_, PyAny>) -> Result<Value, HandwheelError> {
     if let Ok(x) = v.extract::<f64>() {
         return finite(x);
     }
-    let type_name = v
-        .get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "?".into());
     Err(HandwheelError::invalid(
         field,
         format!("must be a number, a string or a bool, got a {type_name}"),
@@ -240,7 +243,9 @@ fn sweep(
                             let key: String = k.extract().map_err(|_| {
                                 HandwheelError::invalid("runs", "parameter names must be strings")
                             })?;
-                            m.insert(key.clone(), to_json(&key, &v)?);
+                            if !v.is_none() {
+                                m.insert(key.clone(), to_json(&key, &v)?);
+                            }
                         }
                         Ok(m)
                     })
@@ -275,12 +280,18 @@ fn sweep(
 }
 
 /// The closed loop, one 10 ms control interval per `step()`.
+/// A run and the record of its last interval, changed together.
+struct Stepped {
+    sim: handwheel::sim::Simulation<'static>,
+    last: Option<StepRecord>,
+}
+
 #[pyclass(module = "handwheel._handwheel", name = "Simulation")]
 struct PySimulation {
-    /// The run; a mutex makes it shareable between Python threads (one steps at a time).
-    sim: Mutex<handwheel::sim::Simulation<'static>>,
+    /// One mutex over the run and its last record: Python threads may share the object,
+    /// one steps at a time, and `state` is always the last step's.
+    sim: Mutex<Stepped>,
     model: &'static Model,
-    last: Mutex<Option<StepRecord>>,
 }
 
 #[pymethods]
@@ -291,9 +302,8 @@ impl PySimulation {
         let model = model()?.for_arm(params.arm).map_err(to_py)?;
         let sim = handwheel::sim::Simulation::new(model, &params).map_err(to_py)?;
         Ok(Self {
-            sim: Mutex::new(sim),
+            sim: Mutex::new(Stepped { sim, last: None }),
             model,
-            last: Mutex::new(None),
         })
     }
 
@@ -306,67 +316,62 @@ impl PySimulation {
     /// The parameters, as `handwheel params` names them.
     #[getter]
     fn params_json(&self) -> PyResult<String> {
-        let sim = self.sim.lock().map_err(|_| poisoned())?;
-        Ok(Value::Object(sim.params().to_json_map()).to_string())
+        let s = self.sim.lock().map_err(|_| poisoned())?;
+        Ok(Value::Object(s.sim.params().to_json_map()).to_string())
     }
 
     /// Simulated time (s).
     #[getter]
     fn time_s(&self) -> PyResult<f64> {
-        Ok(self.sim.lock().map_err(|_| poisoned())?.time_s())
+        Ok(self.sim.lock().map_err(|_| poisoned())?.sim.time_s())
     }
 
     /// The number of control intervals of the run.
     #[getter]
     fn n_steps(&self) -> PyResult<usize> {
-        Ok(self.sim.lock().map_err(|_| poisoned())?.n_steps())
+        Ok(self.sim.lock().map_err(|_| poisoned())?.sim.n_steps())
     }
 
     /// Whether every interval has run.
     #[getter]
     fn done(&self) -> PyResult<bool> {
-        Ok(self.sim.lock().map_err(|_| poisoned())?.is_done())
+        Ok(self.sim.lock().map_err(|_| poisoned())?.sim.is_done())
     }
 
     /// Advance one control interval; its record as a row of `columns`, or None when the
     /// run is done. A numerical failure raises SimulationError (with `t_s`).
     fn step(&self, py: Python<'_>) -> PyResult<Option<Vec<f64>>> {
-        let record = py.detach(|| -> Result<Option<StepRecord>, HandwheelError> {
-            let mut sim = self
+        let model = self.model;
+        let row = py.detach(|| -> Result<Option<Vec<f64>>, HandwheelError> {
+            let mut s = self
                 .sim
                 .lock()
                 .map_err(|_| HandwheelError::Io("the simulation's lock is poisoned".into()))?;
-            if sim.is_done() {
+            if s.sim.is_done() {
                 return Ok(None);
             }
-            sim.step().map(Some)
+            let r = s.sim.step()?;
+            s.last = Some(r);
+            Ok(Some(csv::row(&r, model)))
         });
-        match record {
-            Ok(Some(r)) => {
-                let row = csv::row(&r, self.model);
-                *self.last.lock().map_err(|_| poisoned())? = Some(r);
-                Ok(Some(row))
+        row.or_else(|e| {
+            let t_s = match &e {
+                HandwheelError::Numerical { t_s, .. } => Some(*t_s),
+                _ => None,
+            };
+            let err = to_py(e);
+            if let Some(t) = t_s {
+                err.value(py).setattr("t_s", t)?;
             }
-            Ok(None) => Ok(None),
-            Err(e) => {
-                let t_s = match &e {
-                    HandwheelError::Numerical { t_s, .. } => Some(*t_s),
-                    _ => None,
-                };
-                let err = to_py(e);
-                if let Some(t) = t_s {
-                    err.value(py).setattr("t_s", t)?;
-                }
-                Err(err)
-            }
-        }
+            Err(err)
+        })
     }
 
     /// The last interval's full record by name (SI units), or None before the first step.
     #[getter]
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let last = self.last.lock().map_err(|_| poisoned())?;
-        let Some(r) = last.as_ref() else {
+        let stepped = self.sim.lock().map_err(|_| poisoned())?;
+        let Some(r) = stepped.last.as_ref() else {
             return Ok(None);
         };
         let d = PyDict::new(py);

@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.validation import validate_fmu
 
@@ -195,7 +196,7 @@ def test_the_driver_fmu_steers_an_independent_bicycle_like_the_internal_run(cli,
     assert n == 1000
     err = np.abs(ys[:n] - y_ref[:n]).max()
     print(f"communication step {h * 1e3:g} ms: largest path difference {err * 1e3:.3f} mm")
-    assert err < 0.01
+    assert err < 1e-3  # the issue asks for 1 cm; the coupling gives well under 1 mm
     assert np.abs(y_ref).max() > 3.0  # the lane change happened
 
 
@@ -238,10 +239,10 @@ def test_two_instances_in_one_process_share_no_state(fmus, tmp_path):
 
 
 def fmi_error(call):
-    """The fmi2Error that `call` must raise (fmpy raises on a status above warning)."""
-    with pytest.raises(Exception) as err:
+    """`call` must return fmi2Error (3), which fmpy raises as an FMICallException."""
+    with pytest.raises(FMICallException) as err:
         call()
-    assert "fmi2Error" in str(err.value) or "3" in str(err.value), err.value
+    assert err.value.status == 3, err.value
 
 
 def test_bad_values_are_errors_naming_the_variable(fmus, tmp_path):
@@ -274,6 +275,12 @@ def test_bad_values_are_errors_naming_the_variable(fmus, tmp_path):
     assert any("fixed parameter" in m for _, m in logged.messages[before:])
     fmi_error(lambda: slave.doStep(currentCommunicationPoint=0.5, communicationStepSize=0.01))
     fmi_error(lambda: slave.getFMUstate())
+    fmi_error(lambda: slave.setupExperiment(startTime=1.0))
+    slave.doStep(currentCommunicationPoint=0.0, communicationStepSize=0.01)
+    slave.terminate()
+    before = len(logged.messages)
+    fmi_error(lambda: slave.doStep(currentCommunicationPoint=0.01, communicationStepSize=0.01))
+    assert any("fmi2Terminate" in m for _, m in logged.messages[before:])
     slave.freeInstance()
 
 
@@ -283,8 +290,9 @@ def test_a_numerical_failure_is_an_error_and_the_host_lives_on(fmus, tmp_path):
     def grip_180(sl):
         sl.setReal([vr["grip_deg"]], [180.0])
 
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException) as err:
         cosimulate(slave, vr, 0.01, before_init=grip_180)
+    assert err.value.status == 3
     errors = [m for s, m in logged.messages if s == 3]
     assert any("numerical failure at t =" in m and "reach" in m for m in errors), errors
     # the instance refuses to go on, and says why; the process is fine
@@ -304,7 +312,7 @@ def test_a_foreign_resources_folder_is_refused(fmus, tmp_path):
     md = read_model_description(str(fmus / "driver.fmu"))
     slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipped), modelIdentifier="handwheel_driver")
     logged = Logged()
-    with pytest.raises(Exception):
+    with pytest.raises(Exception, match="Failed to instantiate"):
         slave.instantiate(callbacks=logged.callbacks)
     assert any("model/arm.toml differs" in m for _, m in logged.messages), logged.messages
     shutil.rmtree(unzipped)

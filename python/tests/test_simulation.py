@@ -49,4 +49,5 @@ def test_a_failure_while_stepping_raises_with_its_time_and_keeps_the_rows():
             pass
     assert "reach" in str(err.value)
     assert err.value.t_s == pytest.approx(len(sim.timeseries["t"]) * 0.01, abs=1e-9)
+    np.testing.assert_array_equal(err.value.result.timeseries["t"], sim.timeseries["t"])
     assert np.isfinite(sim.timeseries["theta_sw"]).all()

@@ -67,3 +67,7 @@ def test_numpy_values_sweep_as_lists_do():
         np.testing.assert_array_equal(grid[c], listed[c], err_msg=c)
     r = handwheel.run(mpc_apply_moves=np.int64(2), duration_s=1.0)
     assert r.summary["params"]["mpc_apply_moves"] == 2
+    r = handwheel.run(elbow_wrap=np.bool_(True), duration_s=0.5)
+    assert r.summary["params"]["elbow_wrap"] is True
+    table = handwheel.sweep(runs=[{"grip_deg": 60, "kp": None}], duration_s=0.5)
+    assert table["failure"][0] is None

@@ -74,7 +74,9 @@ fn short_communication_steps_converge_to_the_intervals_motion() {
 }
 
 /// The internal plant's vehicle (Appendix-B bicycle, Eq. 2's wheel), stepped outside the
-/// driver's loop as a vehicle simulator would: its torque held over each step.
+/// driver's loop as a vehicle simulator would, its torque held over each step. (The same
+/// code as the reference run's plant: this checks the coupling; python/tests/test_fmu.py
+/// couples the FMU to a bicycle written independently.)
 struct Vehicle {
     plant: InternalPlant,
 }
@@ -95,7 +97,7 @@ impl Vehicle {
 }
 
 #[test]
-fn the_driver_steers_an_external_bicycle_within_a_centimetre_of_the_internal_run() {
+fn the_driver_steers_an_external_bicycle_within_a_millimetre_of_the_internal_run() {
     let m = Model::paper().unwrap();
     let p = params(
         &m,
@@ -137,11 +139,24 @@ fn the_driver_steers_an_external_bicycle_within_a_centimetre_of_the_internal_run
             h * 1e3,
             worst_y * 1e3
         );
-        assert!(worst_y < 0.01, "h = {h}: {worst_y} m");
-        // the hands' torque balances the wheel: I theta_ddot = T_hands + T_steer
-        let r = &records[300];
-        let hands = driver.hand_torque_nm(r);
-        assert!(hands.is_finite() && hands.abs() > 1e-3);
+        // the issue asks for 1 cm; the coupling gives a hundredth of that
+        assert!(worst_y < 1e-3, "h = {h}: {worst_y} m");
+        // The hands' torque (from the wheel's equation, I_w thetadd - T_steer) is what the
+        // arm's wrist force and the hand's weight put on the rim: m_hand g.p' - p'.F.
+        let w = &m.wheel;
+        let mut largest: f64 = 0.0;
+        for r in &records {
+            let p = w.grip_point(p.grip_rad(), r.theta_rad).tangent;
+            let f = handwheel::math::Vec3::from(r.wrist_force_torso_n);
+            let from_force = w.hand_mass_kg * m.arm.gravity().dot(&p) - p.dot(&f);
+            let hands = driver.hand_torque_nm(r);
+            assert!(
+                (hands - from_force).abs() < 1e-9 * (1.0 + from_force.abs()),
+                "{hands} vs {from_force}"
+            );
+            largest = largest.max(hands.abs());
+        }
+        assert!(largest > 0.1, "the hands steered: {largest} N m");
     }
 }
 

@@ -495,10 +495,13 @@ fn fmu_library(library: Option<PathBuf>) -> Result<(PathBuf, Vec<u8>), CliError>
             ),
         ))
     })?;
-    if !bytes.starts_with(b"\x7fELF") {
+    // linux64: an ELF file (magic), 64-bit (class 2), for x86-64 (e_machine 62).
+    let x86_64_elf =
+        bytes.starts_with(b"\x7fELF") && bytes.get(4) == Some(&2) && bytes.get(18..20) == Some(&[62, 0][..]);
+    if !x86_64_elf {
         return Err(bad(HandwheelError::invalid(
             "library",
-            format!("{} is not a shared library (ELF)", path.display()),
+            format!("{} is not an x86-64 ELF shared library (linux64)", path.display()),
         )));
     }
     Ok((path, bytes))

@@ -78,7 +78,7 @@ enum Phase {
     Setup,
     /// Stepping.
     Running,
-    /// A numerical failure or a refused step: only reading and freeing remain.
+    /// A numerical failure, or terminated: only reading, resetting and freeing remain.
     Failed,
 }
 
@@ -155,6 +155,12 @@ impl FmuInstance {
 
     /// The experiment's start and (if defined) stop time (s), from `fmi2SetupExperiment`.
     pub fn setup_experiment(&mut self, start_s: f64, stop_s: Option<f64>) -> Result<(), HandwheelError> {
+        if self.phase != Phase::Setup {
+            return Err(HandwheelError::invalid(
+                "fmi2SetupExperiment",
+                "the experiment is set up before fmi2ExitInitializationMode",
+            ));
+        }
         if !start_s.is_finite() || stop_s.is_some_and(|s| !s.is_finite() || s < start_s) {
             return Err(HandwheelError::invalid(
                 "stopTime",
@@ -339,14 +345,24 @@ impl FmuInstance {
             .inspect_err(|_| self.phase = Phase::Failed)
     }
 
-    /// `fmi2DoStep` from `t` (s, the experiment's time) by `h` (s).
+    /// `fmi2Terminate`: no further steps (the outputs stay readable).
+    pub fn terminate(&mut self) {
+        self.phase = Phase::Failed;
+    }
+
+    /// `fmi2DoStep` from `t` (s, the experiment's time) by `h` (s). The driver's record
+    /// outputs are those of the last control instant whose command has been computed: a
+    /// control instant's command is computed when a step starts at or crosses it, with the
+    /// inputs of that step, so after a step ending exactly on an instant they are the
+    /// previous instant's (the first instant's is computed at initialisation, from the
+    /// inputs set by then, or their start values).
     pub fn do_step(&mut self, t: f64, h: f64) -> Result<(), HandwheelError> {
         if self.phase != Phase::Running {
             return Err(HandwheelError::invalid(
                 "fmi2DoStep",
                 match self.phase {
                     Phase::Setup => "the FMU is not initialised (fmi2ExitInitializationMode)",
-                    _ => "an earlier step failed; the instance must be reset or freed",
+                    _ => "an earlier step failed, or fmi2Terminate was called; the instance must be reset or freed",
                 },
             ));
         }
@@ -357,7 +373,9 @@ impl FmuInstance {
             ));
         }
         let now = self.now_s();
-        if (t - now).abs() > 1e-9 {
+        // A master that sums its steps drifts by rounding: the same instant within a
+        // relative 1e-9.
+        if (t - now).abs() > 1e-9 * t.abs().max(1.0) {
             return Err(HandwheelError::invalid(
                 "currentCommunicationPoint",
                 format!("{t} s is not where the FMU is ({now} s): it cannot roll back"),

@@ -67,6 +67,13 @@ pub fn write_fmu(
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir).map_err(|e| HandwheelError::Io(format!("{}: {e}", dir.display())))?;
     }
-    let bytes = zip::zip_stored(&fmu_entries(model, params, mode, library));
+    let entries = fmu_entries(model, params, mode, library);
+    if entries.iter().map(|(_, d)| d.len() as u64).sum::<u64>() >= u64::from(u32::MAX) {
+        return Err(HandwheelError::invalid(
+            "library",
+            "the FMU would exceed the 4 GiB of a zip without zip64",
+        ));
+    }
+    let bytes = zip::zip_stored(&entries);
     crate::edges::files::write_atomic(out, &bytes)
 }

@@ -31,7 +31,7 @@ const fn unit(name: &'static str, kg: i32, m: i32, s: i32, rad: i32, factor: f64
 }
 
 /// Every unit the variables use (`unit` attributes name only these).
-const UNITS: [UnitDef; 15] = [
+const UNITS: [UnitDef; 14] = [
     unit("m", 0, 1, 0, 0, 1.0),
     unit("s", 0, 0, 1, 0, 1.0),
     unit("ms", 0, 0, 1, 0, 1e-3),
@@ -46,10 +46,10 @@ const UNITS: [UnitDef; 15] = [
     unit("1/m^2", 0, -2, 0, 0, 1.0),
     unit("1/rad^2", 0, 0, 0, -2, 1.0),
     unit("1/mrad^2", 0, 0, 0, -2, 1e6),
-    unit("moves", 0, 0, 0, 0, 1.0),
 ];
 
-/// A variable's unit if it is one FMI can state (`w2`'s depends on the criterion).
+/// A variable's unit if it is one FMI can state (`w2`'s depends on the criterion; an
+/// integer has none in FMI 2.0).
 fn fmi_unit(v: &Variable) -> Option<&'static str> {
     UNITS.iter().find(|u| u.name == v.unit).map(|u| u.name)
 }
@@ -115,7 +115,10 @@ fn body(model: &Model, params: &RunParams, mode: FmuMode, vars: &[Variable]) -> 
         mode.model_identifier()
     );
     s.push_str("  <UnitDefinitions>\n");
-    for u in UNITS.iter().filter(|u| vars.iter().any(|v| v.unit == u.name)) {
+    for u in UNITS.iter().filter(|u| {
+        vars.iter()
+            .any(|v| v.unit == u.name && v.var_type == VarType::Real)
+    }) {
         let _ = write!(s, r#"    <Unit name="{}"><BaseUnit"#, xml_escape(u.name));
         for (attr, e) in [("kg", u.kg), ("m", u.m), ("s", u.s), ("rad", u.rad)] {
             if e != 0 {
@@ -141,11 +144,7 @@ fn body(model: &Model, params: &RunParams, mode: FmuMode, vars: &[Variable]) -> 
             xml_escape(&v.name),
             v.value_reference,
             v.causality(),
-            if matches!(v.role, Role::Param(_)) {
-                "fixed"
-            } else {
-                "continuous"
-            },
+            v.variability(),
             xml_escape(&v.description),
         );
         s.push_str(&type_element(v, params));

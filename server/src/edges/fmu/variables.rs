@@ -113,6 +113,16 @@ impl Variable {
             _ => "output",
         }
     }
+
+    /// `fixed` (parameters), `continuous` (inputs, the wheel's angle and rate now) or
+    /// `discrete` (what a control instant's record holds: constant between instants).
+    pub fn variability(&self) -> &'static str {
+        match self.role {
+            Role::Param(_) => "fixed",
+            Role::Input(_) | Role::WheelAngle | Role::WheelRate => "continuous",
+            Role::HandTorque | Role::Column(_) | Role::Activation(_) => "discrete",
+        }
+    }
 }
 
 /// The base type of a parameter's kind.
