@@ -8,8 +8,7 @@
 //! (positive to the left), yaw positive counter-clockwise seen from above; the lateral
 //! velocity and yaw rate are those of the Appendix-B bicycle's state `[v, r, y, psi]`.
 
-use super::plant::{CarPose, Plant, WheelAccel};
-use crate::numerics::rk4;
+use super::plant::{rk4_wheel, CarPose, Plant, WheelAccel};
 use crate::HandwheelError;
 
 /// What the driver perceives of the vehicle, and the torque its steering system applies
@@ -56,6 +55,19 @@ impl VehicleInputs {
             self.speed_m_s,
             self.steer_torque_nm,
         ]
+    }
+
+    /// The value of the input `NAMES[i]`, to set it (`i` past the end: the last).
+    pub fn value_mut(&mut self, i: usize) -> &mut f64 {
+        match i {
+            0 => &mut self.x_m,
+            1 => &mut self.y_m,
+            2 => &mut self.yaw_rad,
+            3 => &mut self.lateral_velocity_m_s,
+            4 => &mut self.yaw_rate_rad_s,
+            5 => &mut self.speed_m_s,
+            _ => &mut self.steer_torque_nm,
+        }
     }
 
     /// Every value finite, and the speed positive; the error names the input.
@@ -107,10 +119,7 @@ impl Plant for ExternalPlant {
         accel: &mut WheelAccel<'_>,
     ) -> Result<(f64, f64), HandwheelError> {
         let torque = self.inputs.steer_torque_nm;
-        let [theta1, theta_dot1] = rk4(&[theta, theta_dot], h, |dt, y| {
-            Ok::<_, HandwheelError>([y[1], accel(dt, y[0], y[1], torque)?])
-        })?;
-        Ok((theta1, theta_dot1))
+        rk4_wheel(h, theta, theta_dot, accel, |_, _| torque)
     }
 
     fn mpc_state(&self) -> [f64; 4] {

@@ -71,6 +71,22 @@ pub trait Plant: Send {
 
 pub use super::external_plant::{ExternalPlant, VehicleInputs};
 
+/// One RK4 step `h` of the wheel alone from `(theta, theta_dot)`, obeying `accel`, against
+/// the plant's torque `torque(theta, theta_dot)` at each stage: for plants whose car does
+/// not move the wheel within the step. Returns the wheel's new angle and rate.
+pub(crate) fn rk4_wheel(
+    h: f64,
+    theta: f64,
+    theta_dot: f64,
+    accel: &mut WheelAccel<'_>,
+    torque: impl Fn(f64, f64) -> f64,
+) -> Result<(f64, f64), HandwheelError> {
+    let [theta1, theta_dot1] = rk4(&[theta, theta_dot], h, |dt, y| {
+        Ok::<_, HandwheelError>([y[1], accel(dt, y[0], y[1], torque(y[0], y[1]))?])
+    })?;
+    Ok((theta1, theta_dot1))
+}
+
 /// The `internal` plant: bicycle car + Eq. 2 wheel.
 #[derive(Debug, Clone)]
 pub struct InternalPlant {
@@ -132,9 +148,7 @@ impl Plant for InternalPlant {
         accel: &mut WheelAccel<'_>,
     ) -> Result<(f64, f64), HandwheelError> {
         let (k, c) = (self.k_sw, self.c_sw);
-        let [theta1, theta_dot1] = rk4(&[theta, theta_dot], h, |dt, y| {
-            Ok::<_, HandwheelError>([y[1], accel(dt, y[0], y[1], -(k * y[0] + c * y[1]))?])
-        })?;
+        let (theta1, theta_dot1) = rk4_wheel(h, theta, theta_dot, accel, |th, thd| -(k * th + c * thd))?;
         self.advance(h, theta, theta1);
         Ok((theta1, theta_dot1))
     }

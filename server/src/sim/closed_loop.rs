@@ -257,11 +257,6 @@ impl<'m> Simulation<'m> {
         (self.state.theta, self.state.theta_dot)
     }
 
-    /// The control interval (s): one record, one solve of each sharing problem.
-    pub fn control_interval_s(&self) -> f64 {
-        self.config.control_dt
-    }
-
     /// The hands' torque on the wheel in `record` (N m), positive towards a positive wheel
     /// angle: from the wheel's own equation `I_w theta_ddot = T_hands + T_steer`, with
     /// `I_w` the wheel's, the hand's riding on the rim and the plant's column

@@ -89,7 +89,9 @@ pub struct FmuInstance {
     variables: Vec<Variable>,
     /// The parameters set so far (over the export's).
     patch: ParamsPatch,
+    /// The export's parameters, and the same as a patch (every field set).
     base: RunParams,
+    base_patch: ParamsPatch,
     inputs: VehicleInputs,
     start_s: f64,
     stop_s: Option<f64>,
@@ -124,6 +126,7 @@ impl FmuInstance {
                 speed_m_s: r.params.speed_m_s,
                 ..Default::default()
             },
+            base_patch: ParamsPatch::from_json(&Value::Object(r.params.to_json_map()))?,
             base: r.params,
             start_s: 0.0,
             stop_s: None,
@@ -174,8 +177,7 @@ impl FmuInstance {
 
     /// The parameters as they stand: the export's, then what was set.
     fn params(&self) -> Result<RunParams, HandwheelError> {
-        let mut patch = self.base_patch();
-        patch = patch.overlay(&self.patch);
+        let mut patch = self.base_patch.overlay(&self.patch);
         if self.mode == FmuMode::ClosedLoop {
             if let Some(stop) = self.stop_s {
                 patch.duration_s = Some(stop - self.start_s);
@@ -187,14 +189,6 @@ impl FmuInstance {
             }
             other => other,
         })
-    }
-
-    fn base_patch(&self) -> ParamsPatch {
-        let mut p = ParamsPatch::default();
-        for (k, v) in self.base.to_json_map() {
-            let _ = p.set_json(&k, &v);
-        }
-        p
     }
 
     /// Set the variable `vr` to the JSON value `v` (a parameter before initialisation
@@ -231,16 +225,7 @@ impl FmuInstance {
             Role::Input(i) => {
                 let x = v.as_f64().unwrap_or(f64::NAN);
                 let mut inputs = self.inputs;
-                let slot = match i {
-                    0 => &mut inputs.x_m,
-                    1 => &mut inputs.y_m,
-                    2 => &mut inputs.yaw_rad,
-                    3 => &mut inputs.lateral_velocity_m_s,
-                    4 => &mut inputs.yaw_rate_rad_s,
-                    5 => &mut inputs.speed_m_s,
-                    _ => &mut inputs.steer_torque_nm,
-                };
-                *slot = x;
+                *inputs.value_mut(i) = x;
                 inputs.validate()?;
                 self.inputs = inputs;
                 Ok(())

@@ -187,72 +187,66 @@ pub fn variables(model: &Model, mode: FmuMode) -> Vec<Variable> {
         );
     }
     let columns = csv::header(model);
-    match mode {
-        FmuMode::Driver => {
-            for (i, name) in VehicleInputs::NAMES.iter().enumerate() {
-                push(
-                    name.to_string(),
-                    VarType::Real,
-                    Role::Input(i),
-                    INPUT_UNITS[i],
-                    INPUT_ABOUT[i].to_string(),
-                );
-            }
+    if mode == FmuMode::Driver {
+        for (i, name) in VehicleInputs::NAMES.iter().enumerate() {
             push(
-                "theta_sw".into(),
+                name.to_string(),
                 VarType::Real,
-                Role::WheelAngle,
-                "rad",
-                "the steering wheel's angle now".into(),
+                Role::Input(i),
+                INPUT_UNITS[i],
+                INPUT_ABOUT[i].to_string(),
             );
-            push(
-                "theta_sw_dot".into(),
-                VarType::Real,
-                Role::WheelRate,
-                "rad/s",
-                "the steering wheel's rate now".into(),
-            );
-            push(
+        }
+        push(
+            "theta_sw".into(),
+            VarType::Real,
+            Role::WheelAngle,
+            "rad",
+            "the steering wheel's angle now".into(),
+        );
+        push(
+            "theta_sw_dot".into(),
+            VarType::Real,
+            Role::WheelRate,
+            "rad/s",
+            "the steering wheel's rate now".into(),
+        );
+        push(
                 "hand_torque".into(),
                 VarType::Real,
                 Role::HandTorque,
                 "N.m",
                 "the hands' torque on the wheel at the last 10 ms control instant (I_w thetadd - steering_torque)".into(),
             );
-            for (i, c) in columns.iter().enumerate() {
-                if ["t", "y", "theta_sw", "steer_torque"].contains(&c.as_str()) {
-                    continue;
-                }
-                push(
-                    c.clone(),
+    }
+    // The record's columns: all but the time; for the driver, neither what it is given
+    // (y, the steering torque) nor the wheel angle it reports now (above).
+    let skip: &[&str] = match mode {
+        FmuMode::Driver => &["t", "y", "theta_sw", "steer_torque"],
+        FmuMode::ClosedLoop => &["t"],
+    };
+    for (i, c) in columns
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| !skip.contains(&c.as_str()))
+    {
+        push(
+            c.clone(),
+            VarType::Real,
+            Role::Column(i),
+            column_unit(c),
+            format!("timeseries.csv's {c} at the last 10 ms control instant"),
+        );
+    }
+    if mode == FmuMode::Driver && !model.muscles.is_hill() {
+        for (i, name) in model.muscles.names().iter().enumerate() {
+            push(
+                    format!("a_{name}"),
                     VarType::Real,
-                    Role::Column(i),
-                    column_unit(c),
-                    format!("timeseries.csv's {c} at the last 10 ms control instant"),
+                    Role::Activation(i),
+                    "",
+                    format!("{name}'s force over its F0 at the last 10 ms control instant (the paper arm's muscles are ideal force sources)"),
                 );
-            }
-            if !model.muscles.is_hill() {
-                for (i, name) in model.muscles.names().iter().enumerate() {
-                    push(
-                        format!("a_{name}"),
-                        VarType::Real,
-                        Role::Activation(i),
-                        "",
-                        format!("{name}'s force over its F0 at the last 10 ms control instant (the paper arm's muscles are ideal force sources)"),
-                    );
-                }
-            }
-        }
-        FmuMode::ClosedLoop => {
-            for (i, c) in columns.iter().enumerate().skip(1) {
-                push(
-                    c.clone(),
-                    VarType::Real,
-                    Role::Column(i),
-                    column_unit(c),
-                    format!("timeseries.csv's {c} at the last 10 ms control instant"),
-                );
-            }
         }
     }
     out
