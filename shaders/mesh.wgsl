@@ -53,5 +53,6 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let sky = 0.5 + 0.5 * n.z;
     let ambient = mix(vec3<f32>(0.16, 0.15, 0.14), vec3<f32>(0.34, 0.36, 0.40), sky);
     let lit = in.colour.rgb * (ambient + 0.78 * diffuse) + vec3<f32>(specular);
-    return vec4<f32>(to_target(lit), 1.0);
+    // Alpha below 1: a translucent solid (the bones), blended by the translucent pipeline.
+    return vec4<f32>(to_target(lit), in.colour.a);
 }

@@ -303,7 +303,7 @@ fn check_first_run_and_grip_change(mode: &str, result: &Value, artifacts: &Path)
     assert!((now - was - delta).abs() < 0.11, "{mode}: {wrist}");
     assert!(
         delta.abs() > 0.05,
-        "{mode}: grips 75 and 60 give the same wrist force? {wrist}"
+        "{mode}: grips 60 and 90 give the same wrist force? {wrist}"
     );
     // The ghost is the reference's frame at the time shown (frame 500 at t = 5 s).
     assert_eq!(compare["ghost"]["shown"].as_u64(), Some(500), "{mode}: {compare}");
@@ -366,6 +366,13 @@ fn check_first_run_and_grip_change(mode: &str, result: &Value, artifacts: &Path)
     let text = hover["text"].as_str().unwrap();
     assert!(text.starts_with(&format!("{name}: ")), "{mode}: {text}");
     assert!(text.contains(" N, activation 0."), "{mode}: {text}");
+    // ... and its moment arm about each of the arm's coordinates, from the server.
+    for c in ["elv_angle", "shoulder_elv", "elbow_flexion"] {
+        assert!(
+            text.contains(&format!("{c} ")) && text.ends_with(" mm"),
+            "{mode}: {text}"
+        );
+    }
     // The muscle hovered in 3D is marked in the plots' legends, and hovering a legend
     // entry marks that muscle (and highlights it in the 3D view).
     let k = hover["k"].as_u64().unwrap();
@@ -375,6 +382,13 @@ fn check_first_run_and_grip_change(mode: &str, result: &Value, artifacts: &Path)
         "{mode}: {hover}"
     );
     let entry = hover["legendHover"]["entry"].as_u64().unwrap();
+    // Hovering the legend entry names that muscle too.
+    let entry_text = hover["legendHover"]["text"].as_str().unwrap_or("");
+    let entry_name = a["muscles_named"][entry as usize].as_str().unwrap_or("?");
+    assert!(
+        entry_text.starts_with(&format!("{entry_name}: ")),
+        "{mode}: {entry_text}"
+    );
     let marked = hover["legendHover"]["marked"].as_array().unwrap();
     assert!(
         !marked.is_empty() && marked.iter().all(|m| m.as_u64() == Some(entry)),

@@ -14,6 +14,7 @@ use handwheel::edges::protocol::{self, Frame, ServerMessage};
 use handwheel::edges::recording::read_recording;
 use handwheel::model::Model;
 use handwheel::sim::{run, ParamsPatch, RunParams};
+use handwheel_protocol::binary::frames_from_binary;
 use serde_json::{json, Value};
 use tokio_tungstenite::tungstenite::Message;
 
@@ -128,6 +129,114 @@ async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
     let (replayed, _, err) = collect(&mut c).await;
     assert!(err.is_none(), "{err:?}");
     assert_eq!(replayed, frames);
+}
+
+/// Meta, the frames of binary messages (decoded; one or more frames each), done.
+async fn collect_binary(ws: &mut Ws) -> (Vec<Frame>, Option<String>) {
+    use futures_util::StreamExt;
+    let mut frames = Vec::new();
+    loop {
+        let msg = tokio::time::timeout(std::time::Duration::from_secs(120), ws.next())
+            .await
+            .expect("a message within 120 s")
+            .expect("the connection stays open")
+            .unwrap();
+        match msg {
+            Message::Binary(b) => frames.extend(frames_from_binary(&b).unwrap()),
+            Message::Text(t) => match serde_json::from_str::<ServerMessage>(&t).unwrap() {
+                ServerMessage::Frame(_) => panic!("a JSON frame in a binary stream"),
+                ServerMessage::Done { recording, .. } => return (frames, Some(recording)),
+                ServerMessage::Error { message, .. } => panic!("{message}"),
+                _ => {}
+            },
+            _ => {}
+        }
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn binary_frames_carry_the_json_frames_values_as_f32_and_replay_alike() {
+    let server = start("binary").await;
+    let mut c = ws(&server).await;
+    for arm in ["paper", "anatomical"] {
+        let run = |encoding: &str| json!({"type": "run", "params": {"arm": arm, "duration_s": 2.0}, "encoding": encoding});
+        send(&mut c, run("json")).await;
+        let (json_frames, _, err) = collect(&mut c).await;
+        assert!(err.is_none(), "{err:?}");
+        send(&mut c, run("binary")).await;
+        let (binary, recording) = collect_binary(&mut c).await;
+        assert_eq!(binary.len(), 200, "{arm}");
+        for (b, j) in binary.iter().zip(&json_frames) {
+            assert_eq!(*b, j.as_f32(), "{arm}: frame at t = {}", j.t);
+        }
+        // A binary replay of the binary run's recording: the same frames.
+        send(
+            &mut c,
+            json!({"type": "replay", "recording": recording.unwrap(), "encoding": "binary"}),
+        )
+        .await;
+        let (replayed, _) = collect_binary(&mut c).await;
+        assert_eq!(replayed, binary, "{arm}");
+    }
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn the_moment_arms_served_for_a_pose_are_minus_dl_dq_by_central_differences() {
+    use handwheel::model::kinematics::ArmFrames;
+    use handwheel::model::muscle_geometry::MuscleGeometry;
+    use handwheel::model::ArmChoice;
+    let server = start("moment-arms").await;
+    for (arm, choice) in [("paper", ArmChoice::Paper), ("anatomical", ArmChoice::Anatomical)] {
+        let model = server.model.for_arm(choice).unwrap();
+        // A pose of a run: its record at 1.5 s.
+        let p = params(&server.model, json!({"arm": arm, "duration_s": 1.5}));
+        let q = run(model, &p).unwrap().records.last().unwrap().q_rad;
+        let body = json!({"arm": arm, "elbow_wrap": p.elbow_wrap, "q_rad": q}).to_string();
+        let (status, reply) = http(&server, "POST", "/api/moment_arms", &body).await;
+        assert_eq!(status, 200, "{}", String::from_utf8_lossy(&reply));
+        let reply: Value = serde_json::from_slice(&reply).unwrap();
+        assert_eq!(reply["coordinates"], json!(model.joint_names()));
+        let arms = reply["moment_arms_m"].as_array().unwrap();
+        assert_eq!(arms.len(), model.muscles.len());
+        let h = 1e-6;
+        let length = |q: [f64; 3]| {
+            MuscleGeometry::new(&model.muscles, &ArmFrames::new(&model.arm, q), p.elbow_wrap).lengths()
+        };
+        let mut largest = 0.0f64;
+        for j in 0..3 {
+            let (mut up, mut down) = (q, q);
+            up[j] += h;
+            down[j] -= h;
+            let (lu, ld) = (length(up), length(down));
+            for (i, muscle) in arms.iter().enumerate() {
+                let served = muscle[j].as_f64().unwrap();
+                let fd = -(lu[i] - ld[i]) / (2.0 * h);
+                assert!(
+                    (served - fd).abs() < 1e-7,
+                    "{arm}: muscle {i}, coordinate {j}: {served} vs {fd}"
+                );
+                largest = largest.max(served.abs());
+            }
+        }
+        assert!(largest > 0.01, "{arm}: moment arms of a few cm: {largest}");
+    }
+    // Bad poses and parameters are refused naming the field.
+    for (body, field) in [
+        (json!({"q_rad": [0.1, 0.2]}), "q_rad"),
+        (json!({"arm": "paper"}), "q_rad"),
+        (json!({"elbow_wrap": 1, "q_rad": [0, 0, 0]}), "elbow_wrap"),
+        (json!({"q_rad": [0.1, 1e9, 0.2]}), "q_rad[1]"),
+        (json!({"q_rad": [0.1, "x", 0.2]}), "q_rad[1]"),
+        (json!({"arm": "robot", "q_rad": [0, 0, 0]}), "arm"),
+    ] {
+        let (status, reply) = http(&server, "POST", "/api/moment_arms", &body.to_string()).await;
+        let reply: Value = serde_json::from_slice(&reply).unwrap();
+        assert_eq!(
+            (status, reply["field"].as_str().unwrap()),
+            (400, field),
+            "{body}: {reply}"
+        );
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
@@ -257,6 +366,11 @@ fn bad_messages() -> Vec<(Value, &'static str)> {
         (json!({"type": "replay"}), "recording"),
         (json!({"type": "replay", "recording": 5}), "recording"),
         (json!({"type": "run", "params": null}), "params"),
+        (json!({"type": "run", "encoding": "xml"}), "encoding"),
+        (
+            json!({"type": "replay", "recording": "a.rrd", "encoding": 1}),
+            "encoding",
+        ),
     ]
 }
 

@@ -68,7 +68,7 @@ try {
     await page.locator('#param-grip_deg').dispatchEvent('change');
     await page.waitForFunction(n => window.studio.marks.length > n, before, { timeout: 30000 });
     const m = await page.evaluate(() => window.studio.marks[window.studio.marks.length - 1]);
-    result.latencies.push({ grip, firstFrameMs: m.first - m.start, wholeResultMs: m.doneOnScreen - m.start, doneMessageMs: m.doneMessage - m.start });
+    result.latencies.push({ grip, firstFrameMs: m.first - m.start, lastFrameMs: m.lastFrame - m.start, wholeResultMs: m.doneOnScreen - m.start, doneMessageMs: m.doneMessage - m.start });
   }
   // Where the page's main thread spent those three runs (ms), for the latency report.
   const timingAfter = await page.evaluate(() => ({ ...window.studio.timing }));
@@ -100,6 +100,7 @@ try {
     delayMs: window.studio.meta.params.reflex_delay_ms,
     delayField: Number(document.getElementById('param-reflex_delay_ms').value),
     muscles: window.studio.meta.muscle_names.length,
+    muscles_named: window.studio.meta.muscle_names,
     signature: window.studio.plotSignature(),
   }));
   step(`anatomical arm: ${JSON.stringify({ ...result.anatomical, signature: undefined })}`);
@@ -124,6 +125,10 @@ try {
     } catch (e) {
       spot.diagnosis = await page.evaluate(() => JSON.stringify(window.studio.hover ?? 'no pointermove reached the page'));
     }
+    // The moment arms follow from the server (POST /api/moment_arms).
+    try {
+      await page.waitForFunction(() => document.getElementById('hover').textContent.includes(' mm'), null, { timeout: 10000 });
+    } catch (e) { spot.momentArmsMissing = true; }
     spot.text = await page.textContent('#hover');
     spot.legendMarked = await page.evaluate(() => [...document.querySelectorAll('.u-legend .u-series[data-muscle]')]
       .filter(r => r.style.outline !== '').map(r => Number(r.dataset.muscle)));
@@ -136,6 +141,7 @@ try {
     await entry.scrollIntoViewIfNeeded();
     await entry.hover();
     spot.legendHover = await page.evaluate(() => ({ entry: Number(document.querySelector('.u-legend .u-series[data-muscle]').dataset.muscle),
+      text: document.getElementById('hover').textContent,
       marked: [...document.querySelectorAll('.u-legend .u-series[data-muscle]')].filter(r => r.style.outline !== '').map(r => Number(r.dataset.muscle)) }));
     await page.mouse.move(1, 1);
   }
@@ -279,13 +285,17 @@ try {
   result.url.back = await seen();
   step(`url: ${JSON.stringify(result.url)}`);
 
-  // Compare: keep this run (grip 60) as the reference, run grip 75: every plot overlays the
-  // reference's traces and the strip shows both runs' figures and their deltas. Then a
-  // recording as the reference.
+  // Compare, as a user tunes the grip from 3 to 2 o'clock: run grip 90 (3 o'clock) and
+  // keep it as the reference, run grip 60 (2 o'clock): every plot overlays the reference's
+  // traces and the strip shows both runs' figures and their deltas. Then a recording as
+  // the reference.
+  const beforeReference = await page.evaluate(() => window.studio.runs);
+  await setField('grip_deg', '90');
+  await page.waitForFunction(n => window.studio.runs > n && window.studio.done !== null && window.studio.meta.params.grip_deg === 90, beforeReference, { timeout: 90000 });
   await page.click('#keep-reference');
   const beforeCompare = await page.evaluate(() => window.studio.runs);
-  await setField('grip_deg', '75');
-  await page.waitForFunction(n => window.studio.runs > n && window.studio.done !== null && window.studio.meta.params.grip_deg === 75, beforeCompare, { timeout: 90000 });
+  await setField('grip_deg', '60');
+  await page.waitForFunction(n => window.studio.runs > n && window.studio.done !== null && window.studio.meta.params.grip_deg === 60, beforeCompare, { timeout: 90000 });
   await page.waitForTimeout(300);
   result.compare = await page.evaluate(() => ({
     plots: window.studio.plotSignature().map(p => ({ title: p.title, series: p.series, reference: p.reference })),
@@ -293,6 +303,7 @@ try {
     label: document.getElementById('reference-name').textContent,
   }));
   await page.locator('#plots').screenshot({ path: join(outDir, 'plots_compare.png') });
+  await page.screenshot({ path: join(outDir, 'page_compare.png'), fullPage: true });
   // The reference's arm drawn as a ghost at the time shown.
   await page.evaluate(() => { document.getElementById('scrub').value = 500; document.getElementById('scrub').dispatchEvent(new Event('input')); });
   await page.waitForFunction(() => window.studio.ghostShown === 500, null, { timeout: 10000 });

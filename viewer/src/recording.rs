@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use handwheel::edges::protocol::{frame_from_signals, meta};
+use handwheel::edges::protocol::{meta, FrameLayout};
 use handwheel::edges::recording::read_recording;
 use handwheel::model::Model;
 
@@ -32,10 +32,11 @@ pub fn load(path: &Path) -> Result<(SceneMeta, Vec<SceneFrame>), ViewerError> {
         ));
     }
     let meta = meta(model, &run.params, run.rows.len());
+    let layout = FrameLayout::new(model);
     let frames = run
         .rows
         .iter()
-        .map(|row| frame_from_signals(model, &run.params, row))
+        .map(|row| layout.frame(model, &run.params, row))
         .collect();
     Ok((meta, frames))
 }

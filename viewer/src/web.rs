@@ -1,5 +1,6 @@
-//! The browser build: the page's JavaScript owns the WebSocket and passes each `meta` and
-//! `frame` message's text here; this renders into the page's canvas with WebGPU where the
+//! The browser build: the page's JavaScript owns the WebSocket and passes each `meta`
+//! message's text and each binary `frame` message's bytes here (the page asks for binary
+//! frames: `handwheel_protocol::binary`); this renders into the page's canvas with WebGPU where the
 //! browser has it and WebGL2 otherwise (wgpu decides at start-up, [`WebViewer::backend`]
 //! says which).
 
@@ -12,6 +13,11 @@ use crate::ViewerError;
 
 fn js(e: ViewerError) -> JsValue {
     JsValue::from_str(&e.to_string())
+}
+
+/// A binary frame message's frame (its values are checked as the viewer takes it).
+fn binary_frame(bytes: &[u8]) -> Result<SceneFrame, JsValue> {
+    SceneFrame::from_binary(bytes).map_err(|e| JsValue::from_str(&e.to_string()))
 }
 
 /// The viewer as the page sees it: one canvas, fed the WebSocket's `meta` and `frame`
@@ -104,9 +110,9 @@ impl WebViewer {
         Ok(())
     }
 
-    /// Append a `frame` message; returns the number of frames.
-    pub fn push_frame(&mut self, json: &str) -> Result<usize, JsValue> {
-        let frame = SceneFrame::from_json(json).map_err(js)?;
+    /// Append a binary frame message; returns the number of frames.
+    pub fn push_frame(&mut self, bytes: &[u8]) -> Result<usize, JsValue> {
+        let frame = binary_frame(bytes)?;
         self.viewer.push_frame(frame).map_err(js)
     }
 
@@ -159,13 +165,13 @@ impl WebViewer {
             .map_or(Vec::new(), |p| vec![p.x, p.y])
     }
 
-    /// Draw the reference's frame (a `frame` message's JSON) as a ghost arm; an empty
-    /// string removes it.
-    pub fn set_ghost(&mut self, json: &str) -> Result<(), JsValue> {
-        self.viewer.ghost = if json.is_empty() {
+    /// Draw the reference's frame (a binary frame message) as a ghost arm; no bytes
+    /// remove it.
+    pub fn set_ghost(&mut self, bytes: &[u8]) -> Result<(), JsValue> {
+        self.viewer.ghost = if bytes.is_empty() {
             None
         } else {
-            let frame = SceneFrame::from_json(json).map_err(js)?;
+            let frame = binary_frame(bytes)?;
             crate::scene::input::check_frame(&frame).map_err(js)?;
             Some(frame)
         };

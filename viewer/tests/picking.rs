@@ -1,8 +1,8 @@
 //! Picking a muscle in the arm view, checked against what the GPU drew: the anatomical
 //! arm's frame is rendered offscreen (the machine's Vulkan adapter, lavapipe here) once
 //! plain and once with muscle `k` highlighted in magenta (shaded, as every surface is);
-//! the pixels that changed are where `k` is drawn on top, and a pick at those pixels must
-//! name `k`.
+//! the pixels that changed are where `k` is drawn visibly (on top, or under the
+//! translucent bones), and a pick at those pixels must name `k`.
 
 use handwheel::edges::protocol::{frame_from_signals, meta, signals_of};
 use handwheel::model::{ArmChoice, Model};
@@ -18,8 +18,13 @@ fn is_highlight(px: &[u8]) -> bool {
     px[0] > px[1].saturating_add(60) && px[2] > px[1].saturating_add(60)
 }
 
-#[test]
-fn a_pick_where_a_muscle_is_drawn_names_that_muscle() {
+/// Pixels (x, y) of the target.
+type Pixels = Vec<(u32, u32)>;
+
+/// The anatomical arm at the end of a 0.5 s run, in the arm view, rendered once plain and
+/// once per muscle highlighted: the viewer, and for each muscle the pixels (x, y) where
+/// its highlight shows, i.e. where it is drawn visibly.
+fn highlighted_pixels() -> (Viewer, Vec<Pixels>, Vec<String>) {
     let paper = Model::paper().unwrap();
     let model = paper.for_arm(ArmChoice::Anatomical).unwrap();
     let patch = ParamsPatch {
@@ -42,23 +47,34 @@ fn a_pick_where_a_muscle_is_drawn_names_that_muscle() {
     let mut plain = Vec::new();
     canvas.render(&mut viewer, &mut plain).unwrap();
     let mut rgba = Vec::new();
-
-    let (mut muscles_seen, mut pixels, mut right) = (0, 0, 0);
+    let mut pixels = Vec::new();
     for k in 0..model.muscles.len() {
         viewer.highlight = Some(k);
         canvas.render(&mut viewer, &mut rgba).unwrap();
-        let drawn: Vec<(u32, u32)> = rgba
-            .chunks(4)
-            .zip(plain.chunks(4))
-            .enumerate()
-            .filter(|(_, (px, before))| px != before && is_highlight(px))
-            .map(|(i, _)| (i as u32 % SIZE.0, i as u32 / SIZE.0))
-            .collect();
+        pixels.push(
+            rgba.chunks(4)
+                .zip(plain.chunks(4))
+                .enumerate()
+                .filter(|(_, (px, before))| px != before && is_highlight(px))
+                .map(|(i, _)| (i as u32 % SIZE.0, i as u32 / SIZE.0))
+                .collect(),
+        );
+    }
+    viewer.highlight = None;
+    let names = model.muscles.names().iter().map(|n| n.to_string()).collect();
+    (viewer, pixels, names)
+}
+
+#[test]
+fn a_pick_where_a_muscle_is_drawn_names_that_muscle() {
+    let (viewer, drawn, _) = highlighted_pixels();
+    let (mut muscles_seen, mut pixels, mut right) = (0, 0, 0);
+    for (k, drawn) in drawn.iter().enumerate() {
         if drawn.len() < 20 {
-            continue; // hidden behind the bones or another muscle at this pose
+            continue; // hidden behind another muscle at this pose
         }
         muscles_seen += 1;
-        for &(x, y) in &drawn {
+        for &(x, y) in drawn {
             pixels += 1;
             let picked = viewer.pick_muscle(x as f32 + 0.5, y as f32 + 0.5, SIZE.0, SIZE.1);
             if picked == Some(k) {
@@ -66,7 +82,6 @@ fn a_pick_where_a_muscle_is_drawn_names_that_muscle() {
             }
         }
     }
-    viewer.highlight = None;
     println!("{muscles_seen} muscles drawn; {right} of {pixels} of their pixels pick them");
     assert!(muscles_seen >= 10, "only {muscles_seen} muscles in view");
     // The tube's silhouette and the projected centre line's reach differ by a pixel at the
@@ -74,6 +89,30 @@ fn a_pick_where_a_muscle_is_drawn_names_that_muscle() {
     assert!(right as f64 >= 0.9 * pixels as f64, "{right} of {pixels}");
     // The top-left corner is background.
     assert_eq!(viewer.pick_muscle(1.0, 1.0, SIZE.0, SIZE.1), None);
+}
+
+#[test]
+fn the_muscles_inside_the_bones_show_through_them() {
+    // BRA, TRImed and ANC run along the humerus and the ulna, inside the drawn bones'
+    // radii: with the bones opaque (alpha 1, as before they were translucent) not one of
+    // their pixels showed at this pose, and 10 of the 23 muscles showed on 20 pixels or
+    // more. Translucent, each shows, and most muscles do.
+    let (_, drawn, names) = highlighted_pixels();
+    let count = |name: &str| drawn[names.iter().position(|n| n == name).unwrap()].len();
+    for name in ["BRA", "TRImed", "ANC"] {
+        assert!(count(name) >= 20, "{name}: {} pixels show", count(name));
+    }
+    let seen = drawn.iter().filter(|d| d.len() >= 20).count();
+    println!(
+        "{seen} of {} muscles show on 20 pixels or more: {:?}",
+        names.len(),
+        names
+            .iter()
+            .zip(&drawn)
+            .map(|(n, d)| (n.as_str(), d.len()))
+            .collect::<Vec<_>>()
+    );
+    assert!(seen >= 15, "only {seen} muscles show");
 }
 
 #[test]

@@ -4,6 +4,9 @@
 //! the pinned crate, the browser test's npm packages, the Python package's private venv),
 //! build the viewer, the Python wheel and the FMU library, run every test.
 //! `cargo xtask web`: only build the WASM viewer (its folder is printed).
+//! `cargo xtask page-latency [N]`: the studio page's latency benchmark (builds and starts
+//! the studio as `studio` does, on a free loopback port, then `tools/browser/latency.mjs`
+//! in headless chromium, WebGL2 then WebGPU, N runs of each kind; prints its findings).
 //!
 //! No dependencies: this must build before anything is installed.
 
@@ -28,8 +31,9 @@ fn main() -> ExitCode {
         "studio" => studio(&rest),
         "test" => test(&rest),
         "web" => web().map(|dir| println!("{}", dir.display())),
+        "page-latency" => page_latency(rest.first().map(String::as_str).unwrap_or("15")),
         _ => {
-            eprintln!("usage: cargo xtask studio [-- SERVE OPTIONS] | cargo xtask test [-- CARGO TEST ARGS] | cargo xtask web");
+            eprintln!("usage: cargo xtask studio [-- SERVE OPTIONS] | cargo xtask test [-- CARGO TEST ARGS] | cargo xtask web | cargo xtask page-latency [N]");
             return ExitCode::from(if task == "help" { 0 } else { 2 });
         }
     };
@@ -220,6 +224,59 @@ fn studio(serve_args: &[String]) -> Result<()> {
         .arg("--viewer-dir")
         .arg(&dir)
         .args(serve_args))
+}
+
+/// The page-latency benchmark: the studio's own build, served on a free loopback port with
+/// an empty recordings folder, measured by `tools/browser/latency.mjs` (N default runs and
+/// N grip changes per backend). The server is stopped however the script ends.
+fn page_latency(n: &str) -> Result<()> {
+    let n: u32 = n
+        .parse()
+        .ok()
+        .filter(|k| (1..=200).contains(k))
+        .ok_or_else(|| format!("N: `{n}` is not a whole number in [1, 200]"))?;
+    let dir = web()?;
+    ensure_packages()?;
+    let tools = ensure_npm()?;
+    run(cargo()
+        .current_dir(root())
+        .args(["build", "--workspace", "--bins", "--tests"]))?;
+    let exe = target_dir()
+        .join("debug")
+        .join(format!("handwheel{}", std::env::consts::EXE_SUFFIX));
+    let recordings = std::env::temp_dir().join(format!("handwheel-page-latency-{}", std::process::id()));
+    let mut server = Command::new(exe)
+        .current_dir(root())
+        .args(["serve", "--addr", "127.0.0.1:0", "--recordings"])
+        .arg(&recordings)
+        .arg("--viewer-dir")
+        .arg(&dir)
+        .stdout(std::process::Stdio::piped())
+        .spawn()
+        .map_err(|e| format!("handwheel serve: {e}"))?;
+    // Its first line names the address: "handwheel studio on http://127.0.0.1:PORT/ ...".
+    let mut line = String::new();
+    let mut stdout = std::io::BufReader::new(server.stdout.take().ok_or("handwheel serve: no stdout")?);
+    let read = std::io::BufRead::read_line(&mut stdout, &mut line);
+    // What it prints later passes through (a closed pipe would fail its writes).
+    std::thread::spawn(move || std::io::copy(&mut stdout, &mut std::io::stdout()));
+    let url = line
+        .split_whitespace()
+        .find(|w| w.starts_with("http://"))
+        .map(str::to_string);
+    let result = match (read, url) {
+        (Ok(_), Some(url)) => ["webgl2", "webgpu"].iter().try_for_each(|mode| {
+            run(Command::new("node")
+                .current_dir(&tools)
+                .arg(tools.join("latency.mjs"))
+                .args([url.as_str(), mode, &n.to_string()]))
+        }),
+        _ => Err(format!("handwheel serve did not say where it listens: {line:?}")),
+    };
+    let _ = server.kill();
+    let _ = server.wait();
+    let _ = std::fs::remove_dir_all(&recordings);
+    result
 }
 
 fn is_root() -> bool {

@@ -1,6 +1,6 @@
 //! The wire protocol between the sim server and its clients (the studio page, the WASM
 //! and native viewers, tests): JSON text messages over `GET /ws` (docs/design.md,
-//! "Server"). Plain serde types with no other dependency, so that the viewer builds them
+//! "Server"), and frames as binary messages for a client that asks ([`binary`]). Plain serde types with no other dependency, so that the viewer builds them
 //! for wasm32 and the server for everything else: one definition of each message.
 //!
 //! Also here, because both ends draw with them: the activation colour map ([`colour`]) and
@@ -8,10 +8,11 @@
 
 #![warn(missing_docs)]
 
+pub mod binary;
 pub mod colour;
 mod messages;
 
-pub use messages::{ClientMessage, Frame, Meta, Playback, ServerMessage};
+pub use messages::{ClientMessage, Encoding, Frame, Meta, Playback, ServerMessage};
 
 /// Two unit vectors spanning the wheel's plane, for a column along the unit vector `axis`:
 /// 12 o'clock at zero wheel angle (the world's up, Z, projected onto the plane), then 9

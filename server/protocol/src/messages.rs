@@ -1,8 +1,8 @@
 //! The messages. Client to server: [`ClientMessage`] (`run`, `replay`, `stop`); server to
 //! client: [`ServerMessage`] (`queued` while a run waits for a free slot, `meta` once per
-//! run, a `frame` every 10 ms of simulated time, `warning` when something went wrong that
-//! did not cost the run, `done`, `error` naming the field at fault, or `busy` when the
-//! server cannot take the run now).
+//! run, a `frame` every 10 ms of simulated time (JSON text, or binary: [`Encoding`]),
+//! `warning` when something went wrong that did not cost the run, `done`, `error` naming
+//! the field at fault, or `busy` when the server cannot take the run now).
 
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -21,6 +21,19 @@ pub enum Playback {
     Max,
 }
 
+/// How a run's or a replay's frames travel: JSON text messages (the default, for any
+/// client), or binary messages ([`crate::binary`], what the studio page asks for). Every
+/// other message is JSON text either way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Encoding {
+    /// Each frame a `{"type": "frame", ...}` text message.
+    #[default]
+    Json,
+    /// Each frame a binary message: a small header and a flat little-endian `f32` block.
+    Binary,
+}
+
 /// Client to server.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "type", rename_all = "lowercase", deny_unknown_fields)]
@@ -35,6 +48,9 @@ pub enum ClientMessage {
         /// How fast to stream it.
         #[serde(default)]
         playback: Playback,
+        /// How its frames travel.
+        #[serde(default)]
+        encoding: Encoding,
     },
     /// Stream a stored recording as a run's messages.
     Replay {
@@ -43,6 +59,9 @@ pub enum ClientMessage {
         /// How fast to stream it.
         #[serde(default)]
         playback: Playback,
+        /// How its frames travel.
+        #[serde(default)]
+        encoding: Encoding,
     },
     /// Stop the run or replay that is streaming. (A struct variant, so that unknown
     /// fields are refused here too: serde ignores them beside a unit variant.)
@@ -177,22 +196,25 @@ mod tests {
             m,
             ClientMessage::Run {
                 params: Value::Object(Map::new()),
-                playback: Playback::Max
+                playback: Playback::Max,
+                encoding: Encoding::Json,
             }
         );
         let m: ClientMessage = serde_json::from_str(
-            r#"{"type":"replay","recording":"a.rrd","playback":{"mode":"paced","factor":2}}"#,
+            r#"{"type":"replay","recording":"a.rrd","playback":{"mode":"paced","factor":2},"encoding":"binary"}"#,
         )
         .unwrap();
         assert_eq!(
             m,
             ClientMessage::Replay {
                 recording: "a.rrd".into(),
-                playback: Playback::Paced { factor: 2.0 }
+                playback: Playback::Paced { factor: 2.0 },
+                encoding: Encoding::Binary,
             }
         );
         assert!(serde_json::from_str::<ClientMessage>(r#"{"type":"stop","x":1}"#).is_err());
         assert!(serde_json::from_str::<ClientMessage>(r#"{"type":"fly"}"#).is_err());
+        assert!(serde_json::from_str::<ClientMessage>(r#"{"type":"run","encoding":"xml"}"#).is_err());
     }
 
     #[test]

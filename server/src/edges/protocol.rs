@@ -7,7 +7,7 @@ use crate::model::muscle_geometry::drawn_paths;
 use crate::model::{Model, N_JOINTS};
 use crate::sim::{Manoeuvre, RunParams, StepRecord, Summary};
 
-pub use handwheel_protocol::{colour, rim_basis, ClientMessage, Frame, Meta, Playback};
+pub use handwheel_protocol::{colour, rim_basis, ClientMessage, Encoding, Frame, Meta, Playback};
 
 /// Server to client, with the run's [`Summary`].
 pub type ServerMessage = handwheel_protocol::ServerMessage<Summary>;
@@ -87,38 +87,73 @@ pub fn meta(model: &Model, params: &RunParams, n_frames: usize) -> Meta {
     }
 }
 
-/// A frame from its signals alone (as a live run has them and as a recording stores
-/// them), so that a replay rebuilds exactly the frames of the run.
-pub fn frame_from_signals(model: &Model, params: &RunParams, signals: &[f64]) -> Frame {
-    let names = signal_names(model);
-    let col = |name: &str| -> usize { names.iter().position(|n| n == name).expect("a known signal") };
-    let joints = model.joint_names();
-    let q: [f64; N_JOINTS] = std::array::from_fn(|j| signals[col(&format!("q_{}", joints[j]))]);
-    let frames = ArmFrames::new(&model.arm, q);
-    let first_force = col(&format!("f_{}", model.muscles.muscles[0].name));
-    let forces: Vec<f64> = signals[first_force..first_force + model.muscles.len()].to_vec();
-    let fmax = model.muscles.fmax();
-    let first_activation = format!("a_{}", model.muscles.muscles[0].name);
-    Frame {
-        t: signals[col("t")],
-        shoulder: frames.bodies[Body::Humerus.index()].origin.into(),
-        elbow: frames.elbow.into(),
-        wrist: frames.wrist.into(),
-        muscle_paths: drawn_paths(&model.muscles, &frames, params.elbow_wrap, ARC_SAMPLES)
-            .iter()
-            .map(|p| p.iter().map(|v| [v.x, v.y, v.z]).collect())
-            .collect(),
-        activations: match names.iter().position(|n| *n == first_activation) {
-            // A Hill-type muscle's activation state, as recorded.
-            Some(first) if signals.len() >= first + model.muscles.len() => {
-                signals[first..first + model.muscles.len()].to_vec()
-            }
-            // An ideal source's force over Fmax.
-            _ => forces.iter().zip(fmax.iter()).map(|(f, m)| f / m).collect(),
-        },
-        muscle_forces_n: forces,
-        wheel_angle_rad: signals[col("theta_sw")],
-        car: [signals[col("car_x")], signals[col("y")], signals[col("car_yaw")]],
-        signals: signals.to_vec(),
+/// Where a frame's values sit among the signals of [`signals_of`]: looked up once per run
+/// (by name, in [`signal_names`]), not once per frame.
+#[derive(Debug, Clone)]
+pub struct FrameLayout {
+    t: usize,
+    q: [usize; N_JOINTS],
+    first_force: usize,
+    /// A Hill-type arm's activation states, where the signals have them.
+    first_activation: Option<usize>,
+    theta: usize,
+    car_x: usize,
+    y: usize,
+    car_yaw: usize,
+}
+
+impl FrameLayout {
+    /// The layout of `model`'s signals.
+    pub fn new(model: &Model) -> Self {
+        let names = signal_names(model);
+        let col = |name: &str| -> usize { names.iter().position(|n| n == name).expect("a known signal") };
+        let joints = model.joint_names();
+        let first_activation = format!("a_{}", model.muscles.muscles[0].name);
+        Self {
+            t: col("t"),
+            q: std::array::from_fn(|j| col(&format!("q_{}", joints[j]))),
+            first_force: col(&format!("f_{}", model.muscles.muscles[0].name)),
+            first_activation: names.iter().position(|n| *n == first_activation),
+            theta: col("theta_sw"),
+            car_x: col("car_x"),
+            y: col("y"),
+            car_yaw: col("car_yaw"),
+        }
     }
+
+    /// The frame of one record's `signals` (as a live run has them and as a recording
+    /// stores them), so that a replay rebuilds exactly the frames of the run.
+    pub fn frame(&self, model: &Model, params: &RunParams, signals: &[f64]) -> Frame {
+        let n = model.muscles.len();
+        let q: [f64; N_JOINTS] = std::array::from_fn(|j| signals[self.q[j]]);
+        let frames = ArmFrames::new(&model.arm, q);
+        let forces: Vec<f64> = signals[self.first_force..self.first_force + n].to_vec();
+        let fmax = model.muscles.fmax();
+        Frame {
+            t: signals[self.t],
+            shoulder: frames.bodies[Body::Humerus.index()].origin.into(),
+            elbow: frames.elbow.into(),
+            wrist: frames.wrist.into(),
+            muscle_paths: drawn_paths(&model.muscles, &frames, params.elbow_wrap, ARC_SAMPLES)
+                .iter()
+                .map(|p| p.iter().map(|v| [v.x, v.y, v.z]).collect())
+                .collect(),
+            activations: match self.first_activation {
+                // A Hill-type muscle's activation state, as recorded.
+                Some(first) if signals.len() >= first + n => signals[first..first + n].to_vec(),
+                // An ideal source's force over Fmax.
+                _ => forces.iter().zip(fmax.iter()).map(|(f, m)| f / m).collect(),
+            },
+            muscle_forces_n: forces,
+            wheel_angle_rad: signals[self.theta],
+            car: [signals[self.car_x], signals[self.y], signals[self.car_yaw]],
+            signals: signals.to_vec(),
+        }
+    }
+}
+
+/// A frame from its signals alone, the layout looked up for it (a run or a replay uses
+/// one [`FrameLayout`] for all its frames).
+pub fn frame_from_signals(model: &Model, params: &RunParams, signals: &[f64]) -> Frame {
+    FrameLayout::new(model).frame(model, params, signals)
 }

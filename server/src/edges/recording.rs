@@ -301,8 +301,9 @@ pub fn write_run(
     use super::protocol;
     let meta = protocol::meta(model, &output.params, output.records.len());
     let mut writer = RecordingWriter::create(dir, name, &meta)?;
+    let layout = protocol::FrameLayout::new(model);
     for r in &output.records {
-        let frame = protocol::frame_from_signals(model, &output.params, &protocol::signals_of(r, model));
+        let frame = layout.frame(model, &output.params, &protocol::signals_of(r, model));
         if let Err(e) = writer.log_frame(&frame) {
             writer.discard();
             return Err(e);
@@ -511,8 +512,9 @@ pub fn recover_partial(model: &crate::model::Model, tmp: &Path) -> Recovery {
     let meta = protocol::meta(model, &run.params, run.rows.len());
     let rewrite = || -> Result<(), HandwheelError> {
         let mut writer = RecordingWriter::create(dir, &format!("{name}{RECOVERING}"), &meta)?;
+        let layout = protocol::FrameLayout::new(model);
         for row in &run.rows {
-            if let Err(e) = writer.log_frame(&protocol::frame_from_signals(model, &run.params, row)) {
+            if let Err(e) = writer.log_frame(&layout.frame(model, &run.params, row)) {
                 writer.discard();
                 return Err(e);
             }

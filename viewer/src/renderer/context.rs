@@ -6,6 +6,18 @@ use bytemuck::{Pod, Zeroable};
 
 use crate::scene::camera::CameraSetup;
 
+/// What a pipeline draws, and so how it meets what is drawn before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layer {
+    /// Solids: depth tested and written, not blended.
+    Opaque,
+    /// Translucent solids, drawn after the opaque: depth tested against them but not
+    /// written, blended over them by their alpha (`src a + dst (1 - a)`).
+    Translucent,
+    /// On top of everything (the legend): not depth tested, not blended.
+    Overlay,
+}
+
 /// The colour target and its multisampling.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct TargetSpec {
@@ -157,30 +169,31 @@ impl RenderContext {
             })
     }
 
-    /// The depth and multisample state every pipeline shares.
-    pub fn depth_state(&self, test: bool) -> wgpu::DepthStencilState {
+    /// The depth state of a pipeline drawing `layer`.
+    pub fn depth_state(&self, layer: Layer) -> wgpu::DepthStencilState {
+        let (write, compare) = match layer {
+            Layer::Opaque => (true, wgpu::CompareFunction::Less),
+            Layer::Translucent => (false, wgpu::CompareFunction::Less),
+            Layer::Overlay => (false, wgpu::CompareFunction::Always),
+        };
         wgpu::DepthStencilState {
             format: DEPTH_FORMAT,
-            depth_write_enabled: Some(test),
-            depth_compare: Some(if test {
-                wgpu::CompareFunction::Less
-            } else {
-                wgpu::CompareFunction::Always
-            }),
+            depth_write_enabled: Some(write),
+            depth_compare: Some(compare),
             stencil: Default::default(),
             bias: Default::default(),
         }
     }
 
     /// A triangle-list pipeline of `module`'s `vs_main` and `fs_main` on the target, with
-    /// the camera at group 0, nothing culled (the mesh shader lights both sides), depth
-    /// tested or always passing.
+    /// the camera at group 0, nothing culled (the mesh shader lights both sides), drawing
+    /// `layer`.
     pub fn pipeline(
         &self,
         label: &str,
         module: &wgpu::ShaderModule,
         buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-        depth_test: bool,
+        layer: Layer,
     ) -> wgpu::RenderPipeline {
         let layout = self.pipeline_layout(label);
         self.device
@@ -199,7 +212,7 @@ impl RenderContext {
                     cull_mode: None,
                     ..Default::default()
                 },
-                depth_stencil: Some(self.depth_state(depth_test)),
+                depth_stencil: Some(self.depth_state(layer)),
                 multisample: self.multisample(),
                 fragment: Some(wgpu::FragmentState {
                     module,
@@ -207,7 +220,7 @@ impl RenderContext {
                     compilation_options: Default::default(),
                     targets: &[Some(wgpu::ColorTargetState {
                         format: self.target.format,
-                        blend: None,
+                        blend: (layer == Layer::Translucent).then_some(wgpu::BlendState::ALPHA_BLENDING),
                         write_mask: wgpu::ColorWrites::ALL,
                     })],
                 }),

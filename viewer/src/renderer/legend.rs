@@ -4,7 +4,7 @@
 
 use wgpu::util::DeviceExt;
 
-use super::context::RenderContext;
+use super::context::{Layer, RenderContext};
 use crate::scene::colormap::{srgb_to_linear, viridis_srgb};
 
 #[repr(C)]
@@ -91,7 +91,7 @@ impl LegendRenderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &attributes,
         })];
-        let pipeline = ctx.pipeline("legend", &module, &buffers, false);
+        let pipeline = ctx.pipeline("legend", &module, &buffers, Layer::Overlay);
         let data = vertices();
         let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("legend"),

@@ -1,10 +1,12 @@
 //! Instanced unit shapes, lit (`shaders/mesh.wgsl`). The instance buffer is allocated once
 //! with room for [`MAX_INSTANCES`]; each frame writes the instances of every view into
-//! it, view after view, shape after shape.
+//! it, view after view, the opaque then the translucent, shape after shape. A view draws
+//! its opaque instances, then its translucent ones blended over them (a second pipeline:
+//! depth tested, not written, so the order among translucent instances does not hide any).
 
 use wgpu::util::DeviceExt;
 
-use super::context::RenderContext;
+use super::context::{Layer, RenderContext};
 use super::geometry::{UnitShapes, Vertex};
 use crate::scene::instances::{Instance, InstanceList, N_SHAPES};
 
@@ -13,15 +15,20 @@ pub const MAX_INSTANCES: usize = 8192;
 /// The views a frame may hold (arm, road).
 pub const MAX_VIEWS: usize = 2;
 
+/// The lists of a view: its opaque instances, then its translucent ones.
+const N_LISTS: usize = 2 * N_SHAPES;
+
 /// The lit, instanced unit shapes: their buffers, the instance buffer and each view's instance ranges.
 pub struct MeshRenderer {
-    pipeline: wgpu::RenderPipeline,
+    opaque: wgpu::RenderPipeline,
+    translucent: wgpu::RenderPipeline,
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     instances: wgpu::Buffer,
     shapes: [super::geometry::ShapeRange; N_SHAPES],
-    /// For each view and shape: the first instance and how many.
-    ranges: [[(u32, u32); N_SHAPES]; MAX_VIEWS],
+    /// For each view, its opaque shapes then its translucent shapes: the first instance
+    /// and how many.
+    ranges: [[(u32, u32); N_LISTS]; MAX_VIEWS],
 }
 
 impl MeshRenderer {
@@ -46,7 +53,8 @@ impl MeshRenderer {
                 attributes: &instance_attributes,
             }),
         ];
-        let pipeline = ctx.pipeline("mesh", &module, &buffers, true);
+        let opaque = ctx.pipeline("mesh", &module, &buffers, Layer::Opaque);
+        let translucent = ctx.pipeline("mesh, translucent", &module, &buffers, Layer::Translucent);
         let shapes = UnitShapes::new();
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("unit shapes"),
@@ -65,12 +73,13 @@ impl MeshRenderer {
             mapped_at_creation: false,
         });
         Self {
-            pipeline,
+            opaque,
+            translucent,
             vertices,
             indices,
             instances,
             shapes: shapes.ranges,
-            ranges: [[(0, 0); N_SHAPES]; MAX_VIEWS],
+            ranges: [[(0, 0); N_LISTS]; MAX_VIEWS],
         }
     }
 
@@ -80,7 +89,7 @@ impl MeshRenderer {
         let stride = std::mem::size_of::<Instance>() as u64;
         let mut next = 0usize;
         for (view, list) in views.iter().enumerate() {
-            for (shape, instances) in list.by_shape.iter().enumerate() {
+            for (k, instances) in list.by_shape.iter().chain(&list.translucent).enumerate() {
                 let room = MAX_INSTANCES - next;
                 let n = instances.len().min(room);
                 if n > 0 {
@@ -90,23 +99,30 @@ impl MeshRenderer {
                         bytemuck::cast_slice(&instances[..n]),
                     );
                 }
-                self.ranges[view][shape] = (next as u32, n as u32);
+                self.ranges[view][k] = (next as u32, n as u32);
                 next += n;
             }
         }
     }
 
-    /// Draw view slot `view` (its camera bound by the caller).
+    /// Draw view slot `view` (its camera bound by the caller): the opaque, then the
+    /// translucent.
     pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>, view: usize) {
-        pass.set_pipeline(&self.pipeline);
         pass.set_vertex_buffer(0, self.vertices.slice(..));
         pass.set_vertex_buffer(1, self.instances.slice(..));
         pass.set_index_buffer(self.indices.slice(..), wgpu::IndexFormat::Uint32);
-        for (shape, &(first, count)) in self.ranges[view].iter().enumerate() {
+        for (k, &(first, count)) in self.ranges[view].iter().enumerate() {
+            if k % N_SHAPES == 0 {
+                pass.set_pipeline(if k < N_SHAPES {
+                    &self.opaque
+                } else {
+                    &self.translucent
+                });
+            }
             if count == 0 {
                 continue;
             }
-            let r = self.shapes[shape];
+            let r = self.shapes[k % N_SHAPES];
             pass.draw_indexed(
                 r.first_index..r.first_index + r.index_count,
                 0,

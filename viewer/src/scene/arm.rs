@@ -1,12 +1,13 @@
 //! The arm close up, in the torso frame (m): torso and head, humerus and forearm as shaded
-//! solids with the joints marked, the hand on the rim, the muscles as tubes from origin
+//! solids with the joints marked (the torso, bones and joints translucent, so that the
+//! muscles inside and behind them stay visible), the hand on the rim, the muscles as tubes from origin
 //! (through any wrap points) to insertion, as thick as they are strong and coloured by
 //! activation, and the steering wheel
 //! (rim, spokes, hub, column) turned by the wheel angle with the grip marked.
 
 use glam::Vec3;
 
-use super::colormap::{activation_colour, rgb};
+use super::colormap::{activation_colour, rgb, with_alpha};
 use super::input::{SceneFrame, SceneMeta};
 use super::instances::InstanceList;
 
@@ -30,6 +31,13 @@ const JOINT_R: f32 = 0.038;
 pub fn muscle_radius_m(fmax_n: f64) -> f32 {
     (0.0045 * (fmax_n.max(0.0) / 100.0).sqrt() as f32).clamp(0.002, 0.014)
 }
+/// Opacity of the bones, the joints and the torso: the muscles run inside them (a 30 mm
+/// humerus around tubes of 2-14 mm), and show through.
+pub const BONE_ALPHA: f32 = 0.35;
+/// Opacity of the joints' markers.
+pub const JOINT_ALPHA: f32 = 0.45;
+/// Opacity of the torso.
+pub const TORSO_ALPHA: f32 = 0.6;
 /// The colour of the muscle the cursor is on (magenta: nothing else is).
 pub const HIGHLIGHT: [u8; 3] = [236, 0, 236];
 const RIM_R: f32 = 0.014;
@@ -52,10 +60,10 @@ pub fn ghost(frame: &SceneFrame, out: &mut InstanceList) {
 /// Append the arm scene of `frame` to `out`; muscle `highlight`, if any, in [`HIGHLIGHT`].
 pub fn build(meta: &SceneMeta, frame: &SceneFrame, highlight: Option<usize>, out: &mut InstanceList) {
     let (shoulder, elbow, wrist) = (v3(&frame.shoulder), v3(&frame.elbow), v3(&frame.wrist));
-    let shirt = rgb(92, 112, 146);
+    let shirt = with_alpha(rgb(92, 112, 146), TORSO_ALPHA);
     let skin = rgb(226, 180, 150);
-    let bone = rgb(232, 220, 196);
-    let joint = rgb(60, 68, 82);
+    let bone = with_alpha(rgb(232, 220, 196), BONE_ALPHA);
+    let joint = with_alpha(rgb(60, 68, 82), JOINT_ALPHA);
 
     // Torso: the right shoulder is the origin, the body's midline 190 mm to its left.
     out.cuboid(

@@ -20,6 +20,11 @@ pub fn rgb(r: u8, g: u8, b: u8) -> [f32; 4] {
     [r, g, b, 1.0]
 }
 
+/// `colour` with alpha `a`: below 1 it is drawn translucent (see `scene::instances`).
+pub fn with_alpha(colour: [f32; 4], a: f32) -> [f32; 4] {
+    [colour[0], colour[1], colour[2], a]
+}
+
 /// The activation colour in linear light with alpha 1.
 pub fn activation_colour(x: f64) -> [f32; 4] {
     let [r, g, b] = srgb_to_linear(viridis_srgb(x));

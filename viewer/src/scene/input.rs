@@ -1,7 +1,8 @@
 //! The scene's input: the protocol's `Meta` and `Frame` messages (crate
-//! `handwheel-protocol`, docs/design.md). The page passes the WebSocket's text, which is
-//! parsed here once, straight into the protocol's types; the native snapshot rebuilds the
-//! same types from a recording with the handwheel library.
+//! `handwheel-protocol`, docs/design.md). The page passes the `meta` message's text, parsed
+//! here once, straight into the protocol's type, and each frame's binary message
+//! (`Frame::from_binary`); the native snapshot rebuilds the same types from a recording
+//! with the handwheel library.
 
 use serde::Deserialize;
 

@@ -1,6 +1,8 @@
 //! A scene is a list of instances of three unit shapes (a cylinder, a sphere and a cube),
-//! each with its model matrix, normal matrix and colour. The lists are kept between
-//! frames and cleared, so a frame allocates nothing once they have grown.
+//! each with its model matrix, normal matrix and colour. An instance whose colour's alpha
+//! is below 1 is translucent: it is kept apart and drawn after the opaque ones, blended
+//! over them (the bones, so that the muscles inside stay visible). The lists are kept
+//! between frames and cleared, so a frame allocates nothing once they have grown.
 
 use bytemuck::{Pod, Zeroable};
 use glam::{Mat3, Mat4, Vec3};
@@ -44,11 +46,13 @@ impl Instance {
     }
 }
 
-/// The instances of a scene, grouped by shape.
+/// The instances of a scene, grouped by shape, the opaque apart from the translucent.
 #[derive(Debug, Default, Clone)]
 pub struct InstanceList {
-    /// The instances of each shape, in [`Shape`] order.
+    /// The opaque instances of each shape, in [`Shape`] order.
     pub by_shape: [Vec<Instance>; N_SHAPES],
+    /// The translucent instances (alpha below 1) of each shape, in [`Shape`] order.
+    pub translucent: [Vec<Instance>; N_SHAPES],
 }
 
 /// Two unit vectors perpendicular to `d` (unit) and to each other.
@@ -61,14 +65,24 @@ pub fn perpendiculars(d: Vec3) -> (Vec3, Vec3) {
 impl InstanceList {
     /// Empty every list, keeping its allocation.
     pub fn clear(&mut self) {
-        for v in &mut self.by_shape {
+        for v in self.by_shape.iter_mut().chain(&mut self.translucent) {
             v.clear();
         }
     }
 
-    /// How many instances there are, of every shape.
+    /// How many instances there are, of every shape, opaque and translucent.
     pub fn len(&self) -> usize {
-        self.by_shape.iter().map(Vec::len).sum()
+        self.by_shape.iter().chain(&self.translucent).map(Vec::len).sum()
+    }
+
+    /// Keep `instance` of `shape` with the opaque or the translucent ones, by its alpha.
+    fn push(&mut self, shape: Shape, instance: Instance) {
+        let list = if instance.colour[3] < 1.0 {
+            &mut self.translucent
+        } else {
+            &mut self.by_shape
+        };
+        list[shape as usize].push(instance);
     }
 
     /// Whether there are no instances.
@@ -90,7 +104,7 @@ impl InstanceList {
             d.extend(0.0),
             a.extend(1.0),
         );
-        self.by_shape[Shape::Cylinder as usize].push(Instance::new(model, colour));
+        self.push(Shape::Cylinder, Instance::new(model, colour));
     }
 
     /// A polyline of cylinders, with spheres at the inner corners so the joins are round.
@@ -112,13 +126,13 @@ impl InstanceList {
     /// A sphere of radius `r` (m) about `centre`.
     pub fn sphere(&mut self, centre: Vec3, r: f32, colour: [f32; 4]) {
         let model = Mat4::from_scale_rotation_translation(Vec3::splat(r), glam::Quat::IDENTITY, centre);
-        self.by_shape[Shape::Sphere as usize].push(Instance::new(model, colour));
+        self.push(Shape::Sphere, Instance::new(model, colour));
     }
 
     /// A box with half sizes `half` along the axes turned by `yaw` (rad) about Z.
     pub fn cuboid(&mut self, centre: Vec3, half: Vec3, yaw: f32, colour: [f32; 4]) {
         let model = Mat4::from_scale_rotation_translation(half, glam::Quat::from_rotation_z(yaw), centre);
-        self.by_shape[Shape::Cube as usize].push(Instance::new(model, colour));
+        self.push(Shape::Cube, Instance::new(model, colour));
     }
 
     /// A flat strip on the plane z = `z`, `width` wide, along a polyline in x, y.
@@ -163,6 +177,19 @@ mod tests {
         let d = (b - a).normalize();
         let off = (rim - a) - d * (rim - a).dot(d);
         assert!((off.length() - 0.02).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_translucent_colour_is_kept_apart_from_the_opaque() {
+        let mut list = InstanceList::default();
+        list.sphere(Vec3::ZERO, 0.1, [1.0, 1.0, 1.0, 1.0]);
+        list.sphere(Vec3::ZERO, 0.1, [1.0, 1.0, 1.0, 0.4]);
+        list.cylinder(Vec3::ZERO, Vec3::X, 0.1, [1.0, 1.0, 1.0, 0.4]);
+        assert_eq!(list.by_shape.each_ref().map(|v| v.len()), [0, 1, 0]);
+        assert_eq!(list.translucent.each_ref().map(|v| v.len()), [1, 1, 0]);
+        assert_eq!(list.len(), 3);
+        list.clear();
+        assert!(list.is_empty());
     }
 
     #[test]

@@ -30,6 +30,14 @@ pub const MAX_MESSAGE_BYTES: usize = 16 * 1024;
 pub const MAX_SERVER_RUN_S: f64 = 60.0;
 /// Frames buffered per connection before its own simulation waits (back-pressure).
 pub const FRAME_BUFFER: usize = 128;
+/// A run streamed as fast as possible in binary sends its frames back to back in one
+/// message of at most this many bytes (a frame of the anatomical arm is about 3 KB) ...
+pub const BINARY_BATCH_BYTES: usize = 64 * 1024;
+/// ... or of what it gathered in this long.
+pub const BINARY_BATCH_WAIT: Duration = Duration::from_millis(4);
+/// Frames a run hands its recorder's thread before it waits for the recording: 10 s of
+/// frames, so that the default run streams without waiting for it.
+pub const RECORDER_BUFFER_FRAMES: usize = 1024;
 /// Range of the paced playback factor (x real time).
 pub const MIN_PLAYBACK_FACTOR: f64 = 0.01;
 /// Largest paced playback factor (x real time).

@@ -8,6 +8,7 @@ pub mod assets;
 pub mod guard;
 pub mod http;
 pub mod limits;
+pub mod moment_arms;
 pub mod report;
 pub mod runner;
 pub mod slots;
@@ -111,6 +112,7 @@ pub fn router(state: Arc<AppState>) -> Router {
         .route("/healthz", get(http::healthz))
         .route("/api/params", get(http::params))
         .route("/api/runs", post(http::post_run))
+        .route("/api/moment_arms", post(moment_arms::post_moment_arms))
         .route(
             "/api/recordings",
             get(http::list_recordings)

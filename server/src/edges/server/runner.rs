@@ -1,5 +1,7 @@
 //! A run or a replay, on a blocking thread, sending its messages to a sink. The sink
-//! returns false when nobody listens any more; the run then stops as if asked to.
+//! returns false when nobody listens any more; the run then stops as if asked to. A run's
+//! recording is written on a thread of its own ([`RecorderThread`]): the stream does not
+//! wait for it, and `done` follows once the file is finished.
 //!
 //! Back-pressure: the sink of a WebSocket blocks when that connection's buffer
 //! ([`super::limits::FRAME_BUFFER`] frames) is full, so a slow client slows its own
@@ -9,6 +11,7 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
+use super::limits::{RECORDER_BUFFER_FRAMES, RECORDING_CHUNK_FRAMES};
 use super::{store, AppState};
 use crate::edges::protocol::{self, Playback, ServerMessage};
 use crate::edges::recording::{read_recording, RecordingWriter};
@@ -72,16 +75,12 @@ impl Recorder {
         self.warning = Some(message);
     }
 
-    /// Keep a frame; at each second, write it out with the summary so far.
-    fn frame(&mut self, frame: &protocol::Frame, summary_so_far: impl FnOnce() -> Summary) {
+    /// Keep a frame; with `checkpoint`, write the frames kept out with that summary.
+    fn frame(&mut self, frame: &protocol::Frame, checkpoint: Option<&Summary>) {
         let Some(w) = self.writer.as_mut() else { return };
-        let result = w.log_frame(frame).and_then(|()| {
-            if w.chunk_full() {
-                w.checkpoint(&summary_so_far())
-            } else {
-                Ok(())
-            }
-        });
+        let result = w
+            .log_frame(frame)
+            .and_then(|()| checkpoint.map_or(Ok(()), |summary| w.checkpoint(summary)));
         if let Err(e) = result {
             self.failed(&e);
         }
@@ -101,6 +100,66 @@ impl Recorder {
     }
 }
 
+/// What a run sends its recorder's thread.
+enum ToRecorder {
+    /// A frame, and every [`RECORDING_CHUNK_FRAMES`] frames the summary so far (the
+    /// recording is then written out: a crash after it loses none of those frames).
+    Frame(Box<protocol::Frame>, Option<Box<Summary>>),
+    /// The run is over: finish the file with its summary.
+    Finish(Box<Summary>),
+}
+
+/// The recording of a run on a thread of its own, so that the stream never waits for it
+/// (the Rerun SDK's encoding of a second of frames took 7 ms, ten times a run: most of
+/// the time to a run's last frame). The run hands it each frame through a channel of
+/// [`RECORDER_BUFFER_FRAMES`]; at the end it waits for the file.
+struct RecorderThread {
+    tx: std::sync::mpsc::SyncSender<ToRecorder>,
+    thread: std::thread::JoinHandle<(bool, Option<String>)>,
+}
+
+impl RecorderThread {
+    fn start(dir: &Path, name: &str, meta: &protocol::Meta) -> Self {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<ToRecorder>(RECORDER_BUFFER_FRAMES);
+        let (dir, name, meta) = (dir.to_path_buf(), name.to_string(), meta.clone());
+        let thread = std::thread::spawn(move || {
+            let mut recorder = Recorder::start(&dir, &name, &meta);
+            let mut stored = false;
+            for message in rx {
+                match message {
+                    ToRecorder::Frame(frame, checkpoint) => recorder.frame(&frame, checkpoint.as_deref()),
+                    ToRecorder::Finish(summary) => {
+                        stored = recorder.finish(&summary);
+                        break;
+                    }
+                }
+            }
+            (stored, recorder.warning.take())
+        });
+        Self { tx, thread }
+    }
+
+    /// Hand a frame over (waiting while the channel is full).
+    fn frame(&self, frame: &protocol::Frame, checkpoint: Option<Summary>) {
+        let _ = self.tx.send(ToRecorder::Frame(
+            Box::new(frame.clone()),
+            checkpoint.map(Box::new),
+        ));
+    }
+
+    /// Finish the file: whether it was stored, and the warning if it was not.
+    fn finish(self, summary: &Summary) -> (bool, Option<String>) {
+        let _ = self.tx.send(ToRecorder::Finish(Box::new(summary.clone())));
+        drop(self.tx);
+        self.thread.join().unwrap_or_else(|_| {
+            (
+                false,
+                Some("the recording's thread failed; the run went on unrecorded".into()),
+            )
+        })
+    }
+}
+
 /// Simulate, record and stream one run. Returns the summary and the recording's name
 /// (empty if it could not be stored; the sink was then sent a `warning`); a stop (or a
 /// vanished client) ends the run early with a valid, shorter recording.
@@ -117,11 +176,12 @@ pub fn run(
     let mut sim = Simulation::new(model, params)?;
     let name = new_recording_name();
     let meta = protocol::meta(model, params, sim.n_steps());
-    let mut recorder = Recorder::start(&state.recordings_dir, &name, &meta);
+    let recorder = RecorderThread::start(&state.recordings_dir, &name, &meta);
     let mut listening = sink(ServerMessage::Meta(Box::new(meta)));
     let mut records = Vec::with_capacity(sim.n_steps());
     let mut failure = None;
     let threshold = model.control.force_sharing.reserve_report_threshold_nm;
+    let layout = protocol::FrameLayout::new(model);
     let summarise = |records: &[_], started: Instant| {
         Summary::new(model, params, records, started.elapsed().as_secs_f64(), threshold)
     };
@@ -133,15 +193,16 @@ pub fn run(
                 break;
             }
         };
-        let frame = protocol::frame_from_signals(model, params, &protocol::signals_of(&record, model));
+        let frame = layout.frame(model, params, &protocol::signals_of(&record, model));
         records.push(record);
-        recorder.frame(&frame, || summarise(&records, started));
+        let checkpoint = (records.len() % RECORDING_CHUNK_FRAMES == 0).then(|| summarise(&records, started));
+        recorder.frame(&frame, checkpoint);
         pace(started, frame.t, playback);
         listening = sink(ServerMessage::Frame(Box::new(frame)));
     }
     let summary = summarise(&records, started);
-    let stored = recorder.finish(&summary);
-    if let Some(w) = recorder.warning.take() {
+    let (stored, warning) = recorder.finish(&summary);
+    if let Some(w) = warning {
         sink(ServerMessage::Warning {
             field: "recording".into(),
             message: w,
@@ -187,11 +248,12 @@ pub fn replay(
         recorded.rows.len(),
     ))));
     let started = Instant::now();
+    let layout = protocol::FrameLayout::new(model);
     for row in &recorded.rows {
         if !listening || stop.load(Ordering::Relaxed) || state.shutting_down() {
             break;
         }
-        let frame = protocol::frame_from_signals(model, &params, row);
+        let frame = layout.frame(model, &params, row);
         pace(started, frame.t, playback);
         listening = sink(ServerMessage::Frame(Box::new(frame)));
     }

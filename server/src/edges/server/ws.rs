@@ -1,5 +1,6 @@
 //! `GET /ws`: one connection runs one simulation (or replay) at a time and may start
-//! another when it is done. Client messages: `run`, `replay`, `stop` (edges::protocol);
+//! another when it is done. Client messages: `run`, `replay`, `stop` (edges::protocol; a
+//! `run` or `replay` with `"encoding": "binary"` gets its frames as binary messages);
 //! every bad message is answered with an `error` naming its field, and the connection
 //! stays open. A run that finds every slot taken waits in the queue (`queued`, with its
 //! place) or, beyond it, is refused (`busy`, with when to retry). A connection idle for
@@ -17,12 +18,12 @@ use futures_util::{SinkExt, StreamExt};
 use tokio::sync::mpsc;
 
 use super::limits::{
-    FRAME_BUFFER, MAX_MESSAGE_BYTES, MAX_PLAYBACK_FACTOR, MIN_PLAYBACK_FACTOR, WS_CLOSE_EVICTED,
-    WS_CLOSE_IDLE, WS_EVICT_IDLE_AFTER, WS_WRITE_TIMEOUT,
+    BINARY_BATCH_BYTES, BINARY_BATCH_WAIT, FRAME_BUFFER, MAX_MESSAGE_BYTES, MAX_PLAYBACK_FACTOR,
+    MIN_PLAYBACK_FACTOR, WS_CLOSE_EVICTED, WS_CLOSE_IDLE, WS_EVICT_IDLE_AFTER, WS_WRITE_TIMEOUT,
 };
 use super::slots::{Admission, RateLimit, BUSY_RETRY_AFTER_S};
 use super::{http::validate_params, recording_path, runner, AppState};
-use crate::edges::protocol::{ClientMessage, Playback, ServerMessage};
+use crate::edges::protocol::{ClientMessage, Encoding, Playback, ServerMessage};
 use crate::HandwheelError;
 
 /// `GET /ws`: upgrade to a WebSocket and serve the connection.
@@ -104,6 +105,10 @@ pub fn parse_message(text: &str) -> Result<ClientMessage, ServerMessage> {
             )
         })?;
     }
+    if let Some(e) = value.get("encoding") {
+        serde_json::from_value::<Encoding>(e.clone())
+            .map_err(|_| error("encoding", format!("{e} is not \"json\" or \"binary\"")))?;
+    }
     let message: ClientMessage = serde_json::from_value(value).map_err(|e| {
         let field = field_of(&e).unwrap_or_else(|| "message".into());
         error(&field, e.to_string())
@@ -131,15 +136,86 @@ async fn flush(ws: &mut Sink) -> bool {
     )
 }
 
-/// Queue a message without flushing (see [`MAX_MESSAGES_PER_FLUSH`]).
+/// Queue a message as JSON text without flushing (see [`MAX_MESSAGES_PER_FLUSH`]).
 async fn feed(ws: &mut Sink, msg: &ServerMessage) -> bool {
-    let Ok(text) = serde_json::to_string(msg) else {
-        return false;
-    };
+    match encode(msg, Encoding::Json) {
+        Some(m) => feed_encoded(ws, m).await,
+        None => false,
+    }
+}
+
+/// Queue an encoded message without flushing.
+async fn feed_encoded(ws: &mut Sink, msg: Message) -> bool {
     matches!(
-        tokio::time::timeout(WS_WRITE_TIMEOUT, ws.feed(Message::Text(text.into()))).await,
+        tokio::time::timeout(WS_WRITE_TIMEOUT, ws.feed(msg)).await,
         Ok(Ok(()))
     )
+}
+
+/// A server message as a WebSocket message: a frame as the job's `encoding` says
+/// (edges::protocol's binary frame, or JSON text), any other message as JSON text.
+/// Encoded on the job's own thread, so that a connection's task only writes.
+fn encode(msg: &ServerMessage, encoding: Encoding) -> Option<Message> {
+    match (msg, encoding) {
+        (ServerMessage::Frame(frame), Encoding::Binary) => Some(Message::Binary(frame.to_binary().into())),
+        _ => serde_json::to_string(msg)
+            .ok()
+            .map(|text| Message::Text(text.into())),
+    }
+}
+
+/// Binary frames of a run streamed as fast as possible, gathered into one binary message
+/// of back-to-back frames: up to [`BINARY_BATCH_BYTES`], or what [`BINARY_BATCH_WAIT`]
+/// gathered. A browser pays per message (about 0.1 ms each in headless chromium here, more
+/// than a frame's decoding), and so does each write. A paced run's frames, and JSON
+/// frames, go one by one, when they are due.
+struct FrameBatch {
+    on: bool,
+    bytes: Vec<u8>,
+    since: std::time::Instant,
+    /// Frames the run will send (its `meta` says), and those taken in so far: the last
+    /// one goes at once.
+    n_frames: usize,
+    taken: usize,
+}
+
+impl FrameBatch {
+    fn new(encoding: Encoding, playback: Playback) -> Self {
+        Self {
+            on: encoding == Encoding::Binary && playback == Playback::Max,
+            bytes: Vec::new(),
+            since: std::time::Instant::now(),
+            n_frames: usize::MAX,
+            taken: 0,
+        }
+    }
+
+    /// The run's `meta`: how many frames it will send.
+    fn meta(&mut self, meta: &crate::edges::protocol::Meta) {
+        self.n_frames = meta.n_frames;
+    }
+
+    /// Take in a frame. `None`: not batched (send it as any message). `Some(None)`: kept
+    /// for later. `Some(Some(bytes))`: the batch is full, send it.
+    fn push(&mut self, frame: &crate::edges::protocol::Frame) -> Option<Option<Vec<u8>>> {
+        if !self.on {
+            return None;
+        }
+        if self.bytes.is_empty() {
+            self.since = std::time::Instant::now();
+        }
+        self.bytes.extend_from_slice(&frame.to_binary());
+        self.taken += 1;
+        let full = self.bytes.len() >= BINARY_BATCH_BYTES
+            || self.since.elapsed() >= BINARY_BATCH_WAIT
+            || self.taken >= self.n_frames;
+        Some(full.then(|| std::mem::take(&mut self.bytes)))
+    }
+
+    /// The frames kept, if any.
+    fn take(&mut self) -> Option<Vec<u8>> {
+        (!self.bytes.is_empty()).then(|| std::mem::take(&mut self.bytes))
+    }
 }
 
 /// Close with a code and a reason (best effort: the peer may be gone).
@@ -162,8 +238,9 @@ const MAX_MESSAGES_PER_FLUSH: usize = 64;
 /// follows every job, whatever it ended with (a stop while queued, a panic), and frees
 /// the connection only if no newer job has started since (the job's number).
 enum Out {
-    Message(ServerMessage),
-    Last(ServerMessage),
+    /// An encoded message, and whether it is the job's `done`.
+    Message(Message, bool),
+    Last(Message),
     Finished(u64),
 }
 
@@ -215,10 +292,7 @@ async fn connection(socket: WebSocket, state: Arc<AppState>) {
                 let mut ok = true;
                 while let Some(item) = next.take() {
                     let (message, over) = match item {
-                        Out::Message(m) => {
-                            let done = matches!(m, ServerMessage::Done { .. });
-                            (Some(m), done)
-                        }
+                        Out::Message(m, done) => (Some(m), done),
                         Out::Last(m) => (Some(m), true),
                         Out::Finished(id) => (None, id == job),
                     };
@@ -228,7 +302,7 @@ async fn connection(socket: WebSocket, state: Arc<AppState>) {
                         slot.touch(false);
                     }
                     if let Some(m) = message {
-                        ok = feed(&mut out, &m).await;
+                        ok = feed_encoded(&mut out, m).await;
                     }
                     queued += 1;
                     if ok && queued < MAX_MESSAGES_PER_FLUSH {
@@ -254,10 +328,10 @@ async fn connection(socket: WebSocket, state: Arc<AppState>) {
         if state.shutting_down() && !running.load(Ordering::Relaxed) {
             // Deliver what the finished run left (its `done`), then close.
             while let Ok(item) = rx.try_recv() {
-                let (Out::Message(msg) | Out::Last(msg)) = item else {
+                let (Out::Message(msg, _) | Out::Last(msg)) = item else {
                     continue;
                 };
-                if !send(&mut out, &msg).await {
+                if !(feed_encoded(&mut out, msg).await && flush(&mut out).await) {
                     break;
                 }
             }
@@ -274,17 +348,30 @@ enum Job {
     Replay(std::path::PathBuf, String),
 }
 
-/// The job of a `run` or `replay` message, or the error naming what is wrong with it.
-fn job_of(state: &AppState, message: &ClientMessage) -> Result<Option<(Job, Playback)>, HandwheelError> {
+/// The job of a `run` or `replay` message, with its playback and its frames' encoding,
+/// or the error naming what is wrong with it.
+fn job_of(
+    state: &AppState,
+    message: &ClientMessage,
+) -> Result<Option<(Job, Playback, Encoding)>, HandwheelError> {
     Ok(Some(match message {
         ClientMessage::Stop {} => return Ok(None),
-        ClientMessage::Run { params, playback } => (Job::Run(validate_params(state, params)?), *playback),
-        ClientMessage::Replay { recording, playback } => (
+        ClientMessage::Run {
+            params,
+            playback,
+            encoding,
+        } => (Job::Run(validate_params(state, params)?), *playback, *encoding),
+        ClientMessage::Replay {
+            recording,
+            playback,
+            encoding,
+        } => (
             Job::Replay(
                 recording_path(state, recording).map_err(|(_, e)| e)?,
                 recording.clone(),
             ),
             *playback,
+            *encoding,
         ),
     }))
 }
@@ -313,7 +400,7 @@ fn handle(
             "a run is already streaming on this connection; send stop first",
         ));
     }
-    let (job, playback) = match job_of(state, &message) {
+    let (job, playback, encoding) = match job_of(state, &message) {
         Ok(Some(j)) => j,
         Ok(None) => return None,
         Err(e) => return Some(from_error(&e)),
@@ -354,28 +441,54 @@ fn handle(
         if stop.load(Ordering::Relaxed) || tx.is_closed() || state.shutting_down() {
             drop(permit);
             let why = error("runs", "stopped while it waited for a run slot: nothing ran");
-            let _ = tx.send(Out::Last(why)).await;
+            if let Some(why) = encode(&why, Encoding::Json) {
+                let _ = tx.send(Out::Last(why)).await;
+            }
             let _ = tx.send(Out::Finished(this_job)).await;
             return;
         }
         let worker = tx.clone();
         let done = tokio::task::spawn_blocking(move || {
             let _permit = permit;
-            let sink = |m: ServerMessage| worker.blocking_send(Out::Message(m)).is_ok();
+            let mut batch = FrameBatch::new(encoding, playback);
+            let sink = |m: ServerMessage| {
+                let done = matches!(m, ServerMessage::Done { .. });
+                let send = |m: Message| worker.blocking_send(Out::Message(m, done)).is_ok();
+                match &m {
+                    ServerMessage::Frame(frame) => {
+                        if let Some(full) = batch.push(frame) {
+                            return full.is_none_or(|b| send(Message::Binary(b.into())));
+                        }
+                    }
+                    ServerMessage::Meta(meta) => batch.meta(meta),
+                    _ => {}
+                }
+                // Any other message: the frames batched so far go first.
+                if let Some(b) = batch.take() {
+                    if !send(Message::Binary(b.into())) {
+                        return false;
+                    }
+                }
+                // A message that cannot be encoded ends the run, as a closed peer does.
+                encode(&m, encoding).is_some_and(send)
+            };
             let result = match job {
                 Job::Run(params) => runner::run(&state, &params, playback, &stop, sink).map(|_| ()),
                 Job::Replay(path, name) => runner::replay(&state, &path, &name, playback, &stop, sink),
             };
             if let Err(e) = result {
                 tracing::warn!(error = %e, "run failed");
-                let _ = worker.blocking_send(Out::Last(from_error(&e)));
+                if let Some(m) = encode(&from_error(&e), Encoding::Json) {
+                    let _ = worker.blocking_send(Out::Last(m));
+                }
             }
         })
         .await;
         if let Err(e) = done {
-            let _ = tx
-                .send(Out::Last(error("server", format!("the run's task failed: {e}"))))
-                .await;
+            let failed = error("server", format!("the run's task failed: {e}"));
+            if let Some(m) = encode(&failed, Encoding::Json) {
+                let _ = tx.send(Out::Last(m)).await;
+            }
         }
         // The job is over, whatever it ended with: only the connection clears `running`.
         let _ = tx.send(Out::Finished(this_job)).await;
