@@ -5,7 +5,7 @@
 
 mod live_server;
 
-use live_server::{http, next, send, start, ws, Ws};
+use live_server::{http, next, next_message, send, start, ws, Ws};
 
 use std::sync::Arc;
 
@@ -133,15 +133,9 @@ async fn streamed_run_matches_the_library_and_its_recording_and_its_replay() {
 
 /// Meta, the frames of binary messages (decoded; one or more frames each), done.
 async fn collect_binary(ws: &mut Ws) -> (Vec<Frame>, Option<String>) {
-    use futures_util::StreamExt;
     let mut frames = Vec::new();
     loop {
-        let msg = tokio::time::timeout(std::time::Duration::from_secs(120), ws.next())
-            .await
-            .expect("a message within 120 s")
-            .expect("the connection stays open")
-            .unwrap();
-        match msg {
+        match next_message(ws).await {
             Message::Binary(b) => frames.extend(frames_from_binary(&b).unwrap()),
             Message::Text(t) => match serde_json::from_str::<ServerMessage>(&t).unwrap() {
                 ServerMessage::Frame(_) => panic!("a JSON frame in a binary stream"),

@@ -211,6 +211,18 @@ fn web() -> Result<PathBuf> {
 /// -p handwheel` resolves features for one package and recompiled 112 crates after the
 /// tests; a release build of its own took 16 minutes more.)
 fn studio(serve_args: &[String]) -> Result<()> {
+    let (dir, exe) = studio_build()?;
+    run(Command::new(exe)
+        .current_dir(root())
+        .arg("serve")
+        .arg("--viewer-dir")
+        .arg(&dir)
+        .args(serve_args))
+}
+
+/// The studio's build (see [`studio`]): the WASM viewer's folder and the `handwheel`
+/// binary.
+fn studio_build() -> Result<(PathBuf, PathBuf)> {
     let dir = web()?;
     run(cargo()
         .current_dir(root())
@@ -218,12 +230,7 @@ fn studio(serve_args: &[String]) -> Result<()> {
     let exe = target_dir()
         .join("debug")
         .join(format!("handwheel{}", std::env::consts::EXE_SUFFIX));
-    run(Command::new(exe)
-        .current_dir(root())
-        .arg("serve")
-        .arg("--viewer-dir")
-        .arg(&dir)
-        .args(serve_args))
+    Ok((dir, exe))
 }
 
 /// The page-latency benchmark: the studio's own build, served on a free loopback port with
@@ -235,15 +242,9 @@ fn page_latency(n: &str) -> Result<()> {
         .ok()
         .filter(|k| (1..=200).contains(k))
         .ok_or_else(|| format!("N: `{n}` is not a whole number in [1, 200]"))?;
-    let dir = web()?;
     ensure_packages()?;
     let tools = ensure_npm()?;
-    run(cargo()
-        .current_dir(root())
-        .args(["build", "--workspace", "--bins", "--tests"]))?;
-    let exe = target_dir()
-        .join("debug")
-        .join(format!("handwheel{}", std::env::consts::EXE_SUFFIX));
+    let (dir, exe) = studio_build()?;
     let recordings = std::env::temp_dir().join(format!("handwheel-page-latency-{}", std::process::id()));
     let mut server = Command::new(exe)
         .current_dir(root())

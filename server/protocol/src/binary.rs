@@ -50,11 +50,18 @@ impl std::error::Error for BinaryFrameError {}
 impl Frame {
     /// The frame's binary message (the layout above).
     pub fn to_binary(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        self.write_binary(&mut out);
+        out
+    }
+
+    /// Append the frame's binary encoding to `out` (frames back to back make one message).
+    pub fn write_binary(&self, out: &mut Vec<u8>) {
         let m = self.muscle_paths.len();
         let p: usize = self.muscle_paths.iter().map(Vec::len).sum();
         let s = self.signals.len();
         let n_values = FIXED_VALUES + 2 * m + 3 * p + s;
-        let mut out = Vec::with_capacity(HEADER_BYTES + 4 * m + 4 * n_values);
+        out.reserve(HEADER_BYTES + 4 * m + 4 * n_values);
         out.extend_from_slice(&MAGIC);
         for n in [m, p, s] {
             out.extend_from_slice(&(n as u32).to_le_bytes());
@@ -86,7 +93,6 @@ impl Frame {
             }
         }
         self.signals.iter().for_each(|v| put(*v));
-        out
     }
 
     /// This frame as its binary message carries it: every value rounded to `f32`, except
@@ -115,28 +121,21 @@ impl Frame {
     /// A frame from its binary encoding: exactly one frame's bytes. Its values are as `f32` carried them; they are
     /// not checked for finiteness here (the viewer does that as it takes a frame).
     pub fn from_binary(bytes: &[u8]) -> Result<Frame, BinaryFrameError> {
-        let bad = |what: String| BinaryFrameError(what);
-        if bytes.len() < HEADER_BYTES {
-            return Err(bad(format!("{} bytes, shorter than the header", bytes.len())));
-        }
-        if bytes[..4] != MAGIC {
-            return Err(bad(format!("it starts {:?}, not \"HWF1\"", &bytes[..4])));
+        let want = frame_length(bytes)?;
+        if bytes.len() != want {
+            return Err(BinaryFrameError(format!(
+                "{} bytes, but its header makes {want}",
+                bytes.len()
+            )));
         }
         let word = |k: usize| u32::from_le_bytes(bytes[4 * k..4 * k + 4].try_into().unwrap()) as usize;
         let (m, p, s) = (word(1), word(2), word(3));
         let t = f64::from_le_bytes(bytes[16..24].try_into().unwrap());
-        // In u64, so that absurd counts cannot overflow before they are refused.
-        let n_values = FIXED_VALUES as u64 + 2 * m as u64 + 3 * p as u64 + s as u64;
-        let want = HEADER_BYTES as u64 + 4 * m as u64 + 4 * n_values;
-        if bytes.len() as u64 != want {
-            return Err(bad(format!(
-                "{} bytes, but {m} muscles, {p} path points and {s} signals make {want}",
-                bytes.len()
-            )));
-        }
         let counts: Vec<usize> = (0..m).map(|i| word(6 + i)).collect();
         if counts.iter().map(|&c| c as u64).sum::<u64>() != p as u64 {
-            return Err(bad(format!("the muscles' point counts do not add up to {p}")));
+            return Err(BinaryFrameError(format!(
+                "the muscles' point counts do not add up to {p}"
+            )));
         }
         let block = &bytes[HEADER_BYTES + 4 * m..];
         let value = |k: usize| f32::from_le_bytes(block[4 * k..4 * k + 4].try_into().unwrap()) as f64;
@@ -172,12 +171,20 @@ impl Frame {
     }
 }
 
-/// The length (bytes) of the binary frame at the start of `bytes`, from its header.
+/// The length (bytes) of the binary frame at the start of `bytes`, from its header: the
+/// header must be whole, start with [`MAGIC`], and its counts must fit in `bytes`. (In
+/// u64, so that absurd counts cannot overflow before they are refused.)
 fn frame_length(bytes: &[u8]) -> Result<usize, BinaryFrameError> {
     if bytes.len() < HEADER_BYTES {
         return Err(BinaryFrameError(format!(
             "{} bytes, shorter than the header",
             bytes.len()
+        )));
+    }
+    if bytes[..4] != MAGIC {
+        return Err(BinaryFrameError(format!(
+            "it starts {:?}, not \"HWF1\"",
+            &bytes[..4]
         )));
     }
     let word = |k: usize| u32::from_le_bytes(bytes[4 * k..4 * k + 4].try_into().unwrap()) as u64;

@@ -58,14 +58,19 @@ pub async fn send(ws: &mut Ws, v: Value) {
     ws.send(Message::Text(v.to_string().into())).await.unwrap();
 }
 
+/// The next WebSocket message, text or binary, within 120 s.
+pub async fn next_message(ws: &mut Ws) -> Message {
+    tokio::time::timeout(std::time::Duration::from_secs(120), ws.next())
+        .await
+        .expect("a message within 120 s")
+        .expect("the connection stays open")
+        .unwrap()
+}
+
+/// The next text message, read as the protocol's (binary messages are skipped).
 pub async fn next(ws: &mut Ws) -> ServerMessage {
     loop {
-        let msg = tokio::time::timeout(std::time::Duration::from_secs(120), ws.next())
-            .await
-            .expect("a message within 120 s")
-            .expect("the connection stays open")
-            .unwrap();
-        if let Message::Text(t) = msg {
+        if let Message::Text(t) = next_message(ws).await {
             return serde_json::from_str(&t).unwrap();
         }
     }

@@ -204,7 +204,7 @@ impl FrameBatch {
         if self.bytes.is_empty() {
             self.since = std::time::Instant::now();
         }
-        self.bytes.extend_from_slice(&frame.to_binary());
+        frame.write_binary(&mut self.bytes);
         self.taken += 1;
         let full = self.bytes.len() >= BINARY_BATCH_BYTES
             || self.since.elapsed() >= BINARY_BATCH_WAIT
@@ -242,6 +242,13 @@ enum Out {
     Message(Message, bool),
     Last(Message),
     Finished(u64),
+}
+
+impl Out {
+    /// A job's last message (the error it ended with), as JSON text.
+    fn last(msg: &ServerMessage) -> Option<Out> {
+        encode(msg, Encoding::Json).map(Out::Last)
+    }
 }
 
 async fn connection(socket: WebSocket, state: Arc<AppState>) {
@@ -441,8 +448,8 @@ fn handle(
         if stop.load(Ordering::Relaxed) || tx.is_closed() || state.shutting_down() {
             drop(permit);
             let why = error("runs", "stopped while it waited for a run slot: nothing ran");
-            if let Some(why) = encode(&why, Encoding::Json) {
-                let _ = tx.send(Out::Last(why)).await;
+            if let Some(last) = Out::last(&why) {
+                let _ = tx.send(last).await;
             }
             let _ = tx.send(Out::Finished(this_job)).await;
             return;
@@ -452,12 +459,11 @@ fn handle(
             let _permit = permit;
             let mut batch = FrameBatch::new(encoding, playback);
             let sink = |m: ServerMessage| {
-                let done = matches!(m, ServerMessage::Done { .. });
-                let send = |m: Message| worker.blocking_send(Out::Message(m, done)).is_ok();
+                let send = |m: Message, done: bool| worker.blocking_send(Out::Message(m, done)).is_ok();
                 match &m {
                     ServerMessage::Frame(frame) => {
                         if let Some(full) = batch.push(frame) {
-                            return full.is_none_or(|b| send(Message::Binary(b.into())));
+                            return full.is_none_or(|b| send(Message::Binary(b.into()), false));
                         }
                     }
                     ServerMessage::Meta(meta) => batch.meta(meta),
@@ -465,12 +471,13 @@ fn handle(
                 }
                 // Any other message: the frames batched so far go first.
                 if let Some(b) = batch.take() {
-                    if !send(Message::Binary(b.into())) {
+                    if !send(Message::Binary(b.into()), false) {
                         return false;
                     }
                 }
                 // A message that cannot be encoded ends the run, as a closed peer does.
-                encode(&m, encoding).is_some_and(send)
+                let done = matches!(m, ServerMessage::Done { .. });
+                encode(&m, encoding).is_some_and(|m| send(m, done))
             };
             let result = match job {
                 Job::Run(params) => runner::run(&state, &params, playback, &stop, sink).map(|_| ()),
@@ -478,16 +485,16 @@ fn handle(
             };
             if let Err(e) = result {
                 tracing::warn!(error = %e, "run failed");
-                if let Some(m) = encode(&from_error(&e), Encoding::Json) {
-                    let _ = worker.blocking_send(Out::Last(m));
+                if let Some(last) = Out::last(&from_error(&e)) {
+                    let _ = worker.blocking_send(last);
                 }
             }
         })
         .await;
         if let Err(e) = done {
             let failed = error("server", format!("the run's task failed: {e}"));
-            if let Some(m) = encode(&failed, Encoding::Json) {
-                let _ = tx.send(Out::Last(m)).await;
+            if let Some(last) = Out::last(&failed) {
+                let _ = tx.send(last).await;
             }
         }
         // The job is over, whatever it ended with: only the connection clears `running`.
